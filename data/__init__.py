@@ -1,0 +1,1 @@
+"""Shipped example inputs: marker sets and hand presets (TOML)."""

@@ -1,0 +1,5 @@
+import sys
+
+from scalegrasp.cli import main
+
+sys.exit(main())

@@ -1,0 +1,5 @@
+"""Errors raised by the wiring layer itself (bad command-line use, unusable output folders)."""
+
+
+class ScalegraspError(RuntimeError):
+    """A user error detected by the CLI / batch layer; printed as ``error: ...`` with exit code 2."""
