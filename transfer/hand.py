@@ -1,11 +1,13 @@
 """Robot hand descriptions (dissertation Sec. 2.3, Fig. 2.8, Fig. 2.10, Fig. 4.6).
 
-The hand is planar per finger (assumption A2-2): finger ``i`` moves in the plane perpendicular to the
-object's axis, its base on the palm at ``base_x_mm`` (palm frame: origin at the palm centre, x across the
-palm, y pointing from the palm towards the table, i.e. the direction the fingers close into) and at
-``base_z_mm`` along the object axis. Fingers with ``side = -1`` sit on the left (negative x) and close
-towards +x; ``side = +1`` on the right, closing towards -x. Joint angles are relative (link ``j`` w.r.t.
-link ``j-1``), zero = straight, positive = flexion (closing towards the object).
+World frame Sigma_R (used by every ``transfer`` analysis): x horizontal across the palm, y along the
+object's axis, z up; the table is z = 0. The hand is planar per finger (assumption A2-2): finger ``i``
+moves in the x-z plane ``y = base_y_mm``, its base joint on the palm at ``x = base_x_mm``. Joint angles
+are relative (link ``j`` w.r.t. link ``j-1``), in [rad] inside the package; all zero = the finger fully
+open, pointing horizontally away from the palm (so the open fingertip distance is
+``palm_width + 2 * finger length = L_r``); positive = flexion, turning the finger down towards the
+table and then inwards. Fingers with ``side = -1`` sit on the left (negative x), ``side = +1`` on the
+right. See :mod:`transfer.kinematics`.
 
 All lengths in [mm], torques in [N m], stiffness in [N m / rad].
 """
@@ -30,7 +32,7 @@ class Finger:
         link_lengths_mm: Length of each link from the base outwards [mm].
         side: -1 = left of the palm (closes towards +x), +1 = right (closes towards -x).
         base_x_mm: Base joint position across the palm [mm] (palm frame).
-        base_z_mm: Base position along the object axis [mm].
+        base_y_mm: Base position along the object axis (y) [mm].
         spcm_modes: Joint control mode per joint during SPCM (Sec. 4.2.4 default: compliant, locked,
             position-controlled).
         k_theta_scale: This finger's share of the SPCM stiffness: k_theta_i = k_theta_scale * k_theta.
@@ -39,7 +41,7 @@ class Finger:
     link_lengths_mm: tuple[float, ...]
     side: int
     base_x_mm: float
-    base_z_mm: float = 0.0
+    base_y_mm: float = 0.0
     spcm_modes: tuple[str, ...] = ("compliant", "locked", "position")
     k_theta_scale: float = 1.0
 
@@ -96,9 +98,9 @@ class Finger:
 def _thesis_fingers() -> tuple[Finger, ...]:
     links = (40.0, 25.0, 25.0)
     return (
-        Finger(links, side=-1, base_x_mm=-22.0, base_z_mm=0.0, k_theta_scale=1.0),
-        Finger(links, side=+1, base_x_mm=22.0, base_z_mm=-20.0, k_theta_scale=0.5),
-        Finger(links, side=+1, base_x_mm=22.0, base_z_mm=20.0, k_theta_scale=0.5),
+        Finger(links, side=-1, base_x_mm=-22.0, base_y_mm=0.0, k_theta_scale=1.0),
+        Finger(links, side=+1, base_x_mm=22.0, base_y_mm=-20.0, k_theta_scale=0.5),
+        Finger(links, side=+1, base_x_mm=22.0, base_y_mm=20.0, k_theta_scale=0.5),
     )
 
 
