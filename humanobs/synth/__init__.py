@@ -1,0 +1,1 @@
+"""Synthetic recordings with ground truth (the project's own test and demo data)."""

@@ -1,0 +1,1 @@
+"""Grasp strategies: phase machines over HandDriver sensor readings only."""
