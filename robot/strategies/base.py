@@ -1,0 +1,162 @@
+"""Common machinery of the grasp strategies: the phase log, the strategy base class and small
+sensor-driven helpers (wait until a condition, wait until the encoders settle, constant torques).
+
+A strategy is a phase machine over :class:`~robot.driver.HandDriver` readings only: torque
+thresholds, encoder angles, the palm ON/OFF sensor, the hand/table slider positions. It never looks
+at simulator ground truth.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from robot.driver import HandDriver, PositionCommand, TorqueCommand
+from robot.exceptions import InvalidCommand
+
+G_M_PER_S2 = 9.81
+
+
+@dataclass(frozen=True)
+class PhaseRecord:
+    """One phase of a run: name and driver times [s]."""
+
+    phase: str
+    t_start_s: float
+    t_end_s: float
+
+    def to_dict(self) -> dict[str, float | str]:
+        return {"phase": self.phase, "t_start_s": self.t_start_s, "t_end_s": self.t_end_s}
+
+
+class PhaseLog:
+    """Records the phases a strategy goes through (also when a phase ends by an exception)."""
+
+    def __init__(self) -> None:
+        self.records: list[PhaseRecord] = []
+        self.notes: dict[str, object] = {}
+
+    @contextmanager
+    def phase(self, driver: HandDriver, name: str) -> Iterator[None]:
+        t0 = driver.time_s()
+        try:
+            yield
+        finally:
+            self.records.append(PhaseRecord(name, t0, driver.time_s()))
+
+
+class Strategy(ABC):
+    """A grasp strategy: :meth:`run` drives the hand through its phases."""
+
+    name: ClassVar[str]
+
+    @abstractmethod
+    def run(self, driver: HandDriver, log: PhaseLog, /) -> None:
+        """Execute the strategy on ``driver``, recording phases in ``log``."""
+
+
+def check_positive(name: str, value: float) -> None:
+    if value is None or not (math.isfinite(value) and value > 0):
+        raise InvalidCommand(f"`{name}` must be a positive number, got {value!r}")
+
+
+def wait_until(driver: HandDriver, condition: Callable[[], bool], /, *, timeout_s: float) -> bool:
+    """Wait one control period at a time until ``condition()`` holds; False on timeout."""
+    t_end = driver.time_s() + timeout_s
+    period = driver.control_period_s
+    while driver.time_s() < t_end - 1e-9:
+        if condition():
+            return True
+        driver.wait(period)
+    return bool(condition())
+
+
+def wait_settled(
+    driver: HandDriver,
+    /,
+    *,
+    tol_rad: float = 2e-3,
+    window_s: float = 0.2,
+    min_s: float = 0.3,
+    max_s: float = 3.0,
+) -> bool:
+    """Wait until no encoder moved more than ``tol_rad`` over the last ``window_s`` [s].
+
+    Returns:
+        True when settled, False when ``max_s`` passed first.
+    """
+    period = driver.control_period_s
+    t0 = driver.time_s()
+    q_ref = driver.joint_angles_rad()
+    t_ref = t0
+    while True:
+        now = driver.time_s()
+        q = driver.joint_angles_rad()
+        if float(np.nanmax(np.abs(q - q_ref))) >= tol_rad:
+            q_ref, t_ref = q, now
+        elif now - t_ref >= window_s - 1e-9 and now - t0 >= min_s - 1e-9:
+            return True
+        if now - t0 >= max_s - 1e-9:
+            return False
+        driver.wait(period)
+
+
+def normalised_torques_Nm(
+    driver: HandDriver, tau_norm: Sequence[float], mass_kg: float, /, *, split: bool = True
+) -> np.ndarray:
+    """Joint torques tau_ij = tau_norm_j * m_B g l_j (Fig. 2.15 normalisation).
+
+    ``tau_norm`` gives one value per joint, or fewer: the last value repeats (the thesis' maps use
+    ``tau_3 / (m_B g l_3) = tau_2 / (m_B g l_2)``). With ``split`` each finger takes its
+    ``k_theta_scale`` share (the two opposing fingers of the thesis hand each push half as hard, so
+    that the forces on the object balance).
+
+    Returns:
+        (n_fingers, n_joints) torques [N m] (NaN where a finger has fewer joints).
+    """
+    hand = driver.hand
+    if len(tau_norm) == 0:
+        raise InvalidCommand("`tau_norm` needs at least one value")
+    for t in tau_norm:
+        if not (math.isfinite(t) and t >= 0):
+            raise InvalidCommand(f"normalised torques must be >= 0, got {list(tau_norm)}")
+    n_j = max(f.n_joints for f in hand.fingers)
+    out = np.full((hand.n_fingers, n_j), np.nan)
+    for i, f in enumerate(hand.fingers):
+        share = f.k_theta_scale if split else 1.0
+        for j, length in enumerate(f.link_lengths_mm):
+            tn = tau_norm[min(j, len(tau_norm) - 1)]
+            out[i, j] = share * tn * mass_kg * G_M_PER_S2 * length * 1e-3
+    return out
+
+
+def apply_torques(driver: HandDriver, tau_Nm: np.ndarray, /) -> None:
+    """Constant torque control on every joint."""
+    for i, f in enumerate(driver.hand.fingers):
+        for j in range(f.n_joints):
+            driver.command(i, j, TorqueCommand(float(tau_Nm[i, j])))
+
+
+def hold_position(driver: HandDriver, finger: int, /) -> None:
+    """Position-control every joint of ``finger`` at its current encoder angle."""
+    q = driver.joint_angles_rad()
+    for j in range(driver.hand.fingers[finger].n_joints):
+        driver.command(finger, j, PositionCommand(float(q[finger, j])))
+
+
+def lower_table(
+    driver: HandDriver, /, *, drop_mm: float, speed_mm_per_s: float, hold_s: float
+) -> None:
+    """Move the table slider down by ``drop_mm`` and wait ``hold_s`` after it arrives."""
+    target = driver.table_z_mm() - drop_mm
+    driver.move_table(target, speed_mm_per_s=speed_mm_per_s)
+    wait_until(
+        driver, lambda: driver.table_z_mm() < target + 0.5, timeout_s=drop_mm / speed_mm_per_s + 1.0
+    )
+    driver.wait(hold_s)
