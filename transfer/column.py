@@ -1,9 +1,9 @@
 """Column objects lying on a table, described by their cross-section (dissertation Sec. 2.3, A2-1).
 
-Cross-section frame: origin at the centroid, x horizontal, y up; the section rests on the table on its
-lowest face (polygons) so the table is the line ``y = -height_mm / 2`` only for centrally symmetric
-sections; use :attr:`bottom_offset_mm` (centroid height above the table). All lengths in [mm], mass in
-[kg], angles in [deg], contact stiffness in [N/mm].
+Cross-section frame: origin at the centroid, x horizontal, y up; the section rests on the table on
+its lowest face (polygons) so the table is the line ``y = -height_mm / 2`` only for centrally
+symmetric sections; use :attr:`bottom_offset_mm` (centroid height above the table). All lengths in
+[mm], mass in [kg], angles in [deg], contact stiffness in [N/mm].
 """
 
 from __future__ import annotations
@@ -92,7 +92,8 @@ class RegularPolygon:
 
     @property
     def shape(self) -> str:
-        return {3: "triangle", 4: "square", 6: "hexagon"}.get(self.n_sides, f"polygon{self.n_sides}")
+        names = {3: "triangle", 4: "square", 6: "hexagon"}
+        return names.get(self.n_sides, f"polygon{self.n_sides}")
 
     @property
     def circumradius_mm(self) -> float:
@@ -255,3 +256,63 @@ class Column:
     @property
     def kp_matrix(self) -> np.ndarray | None:
         return None if self.kp_N_per_mm is None else np.asarray(self.kp_N_per_mm, dtype=float)
+
+
+def section_to_dict(section: Circle | RegularPolygon | Rectangle, /) -> dict[str, object]:
+    """JSON-friendly description of a section (inverse: :func:`section_from_dict`)."""
+    if isinstance(section, Circle):
+        return {"type": "circle", "diameter_mm": section.diameter_mm}
+    if isinstance(section, RegularPolygon):
+        return {"type": "regular_polygon", "n_sides": section.n_sides, "side_mm": section.side_mm}
+    if isinstance(section, Rectangle):
+        return {"type": "rectangle", "width_mm": section.width_mm, "height_mm": section.height_mm}
+    raise InvalidObject(f"unknown section type {type(section).__name__}")
+
+
+def section_from_dict(data: dict[str, object], /) -> Circle | RegularPolygon | Rectangle:
+    """Inverse of :func:`section_to_dict`."""
+    kind = data.get("type")
+    kw = {k: v for k, v in data.items() if k != "type"}
+    try:
+        if kind == "circle":
+            return Circle(**kw)  # type: ignore[arg-type]
+        if kind == "regular_polygon":
+            return RegularPolygon(**kw)  # type: ignore[arg-type]
+        if kind == "rectangle":
+            return Rectangle(**kw)  # type: ignore[arg-type]
+    except TypeError as exc:
+        raise InvalidObject(f"bad section description {data!r}: {exc}") from None
+    raise InvalidObject(
+        f"unknown section type {kind!r}; valid: circle, regular_polygon, rectangle"
+    )
+
+
+def column_to_dict(column: Column, /) -> dict[str, object]:
+    """JSON-friendly description of a column (inverse: :func:`column_from_dict`)."""
+    return {
+        "shape": column.shape,
+        "section": section_to_dict(column.section),
+        "alpha_deg": column.alpha_deg,
+        "mu": column.mu,
+        "mass_kg": column.mass_kg,
+        "length_mm": column.length_mm,
+        "kp_N_per_mm": (
+            None if column.kp_N_per_mm is None else [list(r) for r in column.kp_N_per_mm]
+        ),
+        "surface": column.surface,
+        "h_object_mm": column.h_object_mm,
+        "circumference_mm": column.circumference_mm,
+    }
+
+
+def column_from_dict(data: dict[str, object], /) -> Column:
+    """Inverse of :func:`column_to_dict` (derived entries such as ``mu`` are ignored)."""
+    kp = data.get("kp_N_per_mm")
+    return Column(
+        section=section_from_dict(data["section"]),  # type: ignore[arg-type]
+        alpha_deg=float(data["alpha_deg"]),  # type: ignore[arg-type]
+        mass_kg=float(data.get("mass_kg", 0.04)),  # type: ignore[arg-type]
+        length_mm=float(data.get("length_mm", 100.0)),  # type: ignore[arg-type]
+        kp_N_per_mm=None if kp is None else tuple(tuple(float(v) for v in r) for r in kp),  # type: ignore[union-attr]
+        surface=str(data.get("surface", "")),
+    )
