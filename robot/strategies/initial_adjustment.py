@@ -1,0 +1,336 @@
+"""Initial adjustment motion (rotating motion, Sec. 2.3.5, Fig. 2.20, Fig. 2.23; Fig. 5.3) and the
+strategies that start with it (sliding / DAM / direct / regrasping "with rotating motion").
+
+After the approach every fingertip touches the object at the table. On the side with two fingers
+(the right side of the thesis hand) one finger is the *pusher*, the other the *inserter*; the
+opposite finger(s) hold still at the object's bottom as the pivot stop.
+
+1. ``find_p_top``: the pusher's tip backs off, rises to just below the object's top (height
+   ``H - r_tip - top_margin_mm``) and moves in horizontally until its torque signals a contact:
+   that is p_top (a point high on the side face, where a horizontal push has the longest lever
+   about the far bottom edge). If the tip travels over the object's expected width without a
+   contact (the section narrows towards its top, e.g. a triangle), p_top is not found and the tip
+   instead comes down from above onto the top of the object, p'_top (Fig. 2.23(c)).
+2. ``rotate``: the pusher pushes horizontally; the object turns about its far bottom edge. The
+   tilt is estimated from the pusher's advance and the measured width (encoders only); the push
+   stops at ``target_tilt_deg`` (the tilt that opens a gap of ``gap_factor * D_tip`` under the
+   near edge), or fails when the pusher's torque reaches ``max_push_torque_Nm`` (the object does
+   not rotate: the robot gives up, Sec. 2.3.7).
+3. ``insert``: the inserter slides along the table into the gap (Fig. 2.20(d)); then the pusher
+   leaves the top and goes down to the table too.
+4. the chosen grasp continues from there (:data:`CONTINUATIONS`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from robot.driver import HandDriver, PositionCommand
+from robot.exceptions import InvalidCommand
+from robot.strategies.approach import ApproachOutcome, ApproachParams, approach
+from robot.strategies.base import PhaseLog, Strategy, check_positive, hold_position
+from robot.strategies.dither import SpcmRamp, dam_after_contact
+from robot.strategies.planar import ik_tip_fixed_distal
+from robot.strategies.regrasping import (
+    a_of_x,
+    fingers_on_side,
+    finish_with_torque,
+    insert_along_table,
+    move_hand_to,
+    move_tips,
+    table_depth_mm,
+    tip_ad,
+    tip_x_mm,
+)
+from robot.strategies.sliding import ReleaseCheck, check_tau_norm
+from transfer.ggs import DitherParams
+
+CONTINUATIONS: tuple[str, ...] = ("sliding", "dam", "direct", "regrasping")
+"""What may follow the adjustment (the flow names ``<x>_rotating`` and GGS ``dam_rotating``)."""
+
+
+@dataclass(frozen=True)
+class AdjustmentMotion:
+    """Parameters of the initial adjustment motion.
+
+    Attributes:
+        gap_factor: Gap to open under the near edge, in fingertip diameters [-] (plan: 1.2).
+        target_tilt_deg: Tilt to reach [deg]; ``None`` = from the measured width and the gap.
+        max_tilt_deg: Never push beyond this tilt [deg] (the object would topple).
+        top_margin_mm: p_top search height below the top (tip surface to top) [mm].
+        back_off_mm: How far the pusher backs off before rising [mm].
+        speed_mm_per_s: Fingertip speed while moving freely [mm/s].
+        push_speed_mm_per_s: Fingertip speed while pushing [mm/s].
+        contact_torque_Nm: Torque change that signals a contact [N m].
+        max_push_torque_Nm: The object does not rotate when a pusher joint needs this torque [N m].
+    """
+
+    gap_factor: float = 1.2
+    target_tilt_deg: float | None = None
+    max_tilt_deg: float = 40.0
+    top_margin_mm: float = 2.0
+    back_off_mm: float = 6.0
+    speed_mm_per_s: float = 30.0
+    push_speed_mm_per_s: float = 10.0
+    contact_torque_Nm: float = 0.01
+    max_push_torque_Nm: float = 0.4
+
+    def __post_init__(self) -> None:
+        for name in ("gap_factor", "max_tilt_deg", "back_off_mm", "speed_mm_per_s",
+                     "push_speed_mm_per_s", "contact_torque_Nm", "max_push_torque_Nm"):
+            check_positive(name, getattr(self, name))
+        t = self.target_tilt_deg
+        if t is not None and not (math.isfinite(t) and 0 < t < self.max_tilt_deg):
+            raise InvalidCommand(
+                f"`target_tilt_deg` must be in (0, max_tilt_deg={self.max_tilt_deg}), got {t!r}"
+            )
+        if not (math.isfinite(self.top_margin_mm) and self.top_margin_mm >= 0):
+            raise InvalidCommand(f"`top_margin_mm` must be >= 0, got {self.top_margin_mm!r}")
+
+
+@dataclass(frozen=True)
+class AdjustmentOutcome:
+    """What the adjustment did (from sensors).
+
+    Attributes:
+        p_top_found: The side push point was found (else p'_top, the top, was used).
+        contact: The pusher touched the object at all.
+        rotated: The push reached the target tilt without exceeding the torque limit.
+        tilt_deg: Estimated tilt at the end of the push [deg].
+        width_mm: Object width measured between the fingertips at the table [mm].
+        inserted: The inserter stopped on a contact inside the gap.
+    """
+
+    p_top_found: bool
+    contact: bool
+    rotated: bool
+    tilt_deg: float
+    width_mm: float
+    inserted: bool
+
+
+def tilt_for_advance_deg(width_mm: float, height_mm: float, advance_mm: float, /) -> float:
+    """Tilt [deg] of a box-like section of ``width_mm`` turning about its far bottom edge when a
+    fingertip at ``height_mm`` above the table pushes its near face in by ``advance_mm``.
+
+    The face's point at height h after a tilt phi lies at ``w cos phi - (h - w sin phi) tan phi``
+    from the pivot; the inverse is found by bisection (monotonic up to 60 deg).
+    """
+    w, h = width_mm, height_mm
+
+    def x_face(phi: float) -> float:
+        return w * math.cos(phi) - (h - w * math.sin(phi)) * math.tan(phi)
+
+    if advance_mm <= 0:
+        return 0.0
+    lo, hi = 0.0, math.radians(60.0)
+    if w - x_face(hi) <= advance_mm:
+        return 60.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if w - x_face(mid) < advance_mm:
+            lo = mid
+        else:
+            hi = mid
+    return math.degrees(0.5 * (lo + hi))
+
+
+def _roles(driver: HandDriver) -> tuple[int, int, list[int]]:
+    right, left = fingers_on_side(driver, +1), fingers_on_side(driver, -1)
+    if len(right) >= 2:
+        return right[0], right[1], left
+    if len(left) >= 2:
+        return left[0], left[1], right
+    raise InvalidCommand("the initial adjustment motion needs two fingers on one side of the palm")
+
+
+def initial_adjustment(
+    driver: HandDriver,
+    out: ApproachOutcome,
+    h_object_mm: float,
+    motion: AdjustmentMotion,
+    log: PhaseLog,
+    /,
+) -> AdjustmentOutcome:
+    """Phases ``find_p_top``, ``rotate``, ``insert`` after an approach (module docstring)."""
+    hand = driver.hand
+    pusher, inserter, stops = _roles(driver)
+    side = hand.fingers[pusher].side
+    r = hand.r_tip_mm
+    thr = motion.contact_torque_Nm
+    x_near = tip_x_mm(driver, pusher) - side * r  # near face at the table (pusher side)
+    x_far = np.mean([tip_x_mm(driver, i) for i in stops]) + side * r
+    width = float(abs(x_near - x_far))
+    z_table = out.table_z_mm
+    for i in stops:
+        hold_position(driver, i)
+    hold_position(driver, inserter)
+    with log.phase(driver, "find_p_top"):
+        d_table = table_depth_mm(driver, z_table)
+        z_push = max(h_object_mm - r - motion.top_margin_mm, r + 1.0)
+        d_push = d_table - (z_push - r)
+        a0 = tip_ad(driver, pusher)[0]
+        a_out = a0 + motion.back_off_mm
+        move_tips(driver, {pusher: (a_out, tip_ad(driver, pusher)[1])},
+                  speed_mm_per_s=motion.speed_mm_per_s)
+        move_tips(driver, {pusher: (a_out, d_push)}, speed_mm_per_s=motion.speed_mm_per_s)
+        a_far = a_of_x(driver, pusher, x_far)
+        hit = move_tips(driver, {pusher: (a_far, d_push)},
+                        speed_mm_per_s=motion.speed_mm_per_s, contact_torque_Nm=thr)[pusher]
+        p_top = bool(hit)
+        if not p_top:  # p'_top: come down on the top of the object, near the pusher's side
+            a_top = a_of_x(driver, pusher, x_near - side * (0.25 * width))
+            d_above = d_table - (h_object_mm + r + 4.0 - r)
+            move_tips(driver, {pusher: (a_out, d_above)}, speed_mm_per_s=motion.speed_mm_per_s)
+            move_tips(driver, {pusher: (a_top, d_above)}, speed_mm_per_s=motion.speed_mm_per_s)
+            hit = move_tips(driver, {pusher: (a_top, d_table)},
+                            speed_mm_per_s=motion.speed_mm_per_s, contact_torque_Nm=thr)[pusher]
+        log.notes["p_top_found"] = p_top
+    if not hit:
+        log.notes["adjustment"] = "no contact with the object"
+        return AdjustmentOutcome(p_top, False, False, 0.0, width, False)
+
+    gap = motion.gap_factor * hand.d_tip_mm
+    target = motion.target_tilt_deg
+    if target is None:
+        target = math.degrees(math.asin(min(gap / max(width, gap + 1e-6), 1.0)))
+    target = min(target, motion.max_tilt_deg)
+    with log.phase(driver, "rotate"):
+        a_c, d_c = tip_ad(driver, pusher)
+        z_c = z_table + (d_table - d_c) + r
+        h_c = max(z_c - z_table, 1.0)
+        f = hand.fingers[pusher]
+        th_last = float(driver.joint_angles_rad()[pusher, f.n_joints - 1])
+        a_goal = a_c - 1.5 * width
+        a_cmd, tilt, blocked = a_c, 0.0, False
+        step = motion.push_speed_mm_per_s * driver.control_period_s
+        while tilt < target and a_cmd > a_goal:
+            tau = driver.joint_torques_Nm()[pusher]
+            lag = tip_ad(driver, pusher)[0] - a_cmd
+            if float(np.nanmax(np.abs(tau))) > motion.max_push_torque_Nm or lag > 3.0:
+                blocked = True
+                break
+            a_cmd -= step
+            try:
+                q1, q2 = ik_tip_fixed_distal(f, a_cmd, d_c, theta_last_rad=th_last)
+            except InvalidCommand:
+                blocked = True
+                break
+            driver.command(pusher, 0, PositionCommand(q1))
+            driver.command(pusher, 1, PositionCommand(q2))
+            driver.wait(driver.control_period_s)
+            tilt = tilt_for_advance_deg(width, h_c, a_c - tip_ad(driver, pusher)[0])
+        hold_position(driver, pusher)
+        rotated = bool(tilt >= target and not blocked)
+        log.notes["adjust_tilt_deg"] = round(tilt, 2)
+        log.notes["adjust_rotated"] = rotated
+    if not rotated:
+        return AdjustmentOutcome(p_top, True, False, tilt, width, False)
+    with log.phase(driver, "insert"):
+        x_limit = x_near - side * gap
+        ins = insert_along_table(driver, [inserter], z_table, x_limit,
+                                 speed_mm_per_s=motion.speed_mm_per_s, contact_torque_Nm=thr)
+        inserted = bool(ins[inserter])
+        # the pusher leaves the top and goes down to the table beside the inserter
+        a, d = tip_ad(driver, pusher)
+        move_tips(driver, {pusher: (a + motion.back_off_mm, d)},
+                  speed_mm_per_s=motion.speed_mm_per_s)
+        insert_along_table(driver, [pusher], z_table, x_limit,
+                           speed_mm_per_s=motion.speed_mm_per_s, contact_torque_Nm=thr)
+    return AdjustmentOutcome(p_top, True, True, tilt, width, inserted)
+
+
+@dataclass(frozen=True)
+class InitialAdjustmentGrasp(Strategy):
+    """Approach, initial adjustment motion, then the ``then`` grasp from the adjusted posture.
+
+    Attributes:
+        approach: Approach-phase parameters (``h_object_mm`` is the robot's estimate).
+        then: ``sliding`` (constant torque), ``dam`` (SPCM then torque), ``direct`` (constant
+            torque, then the hand lifts) or ``regrasping`` (the stop finger(s) swing out and are
+            inserted along the table too, then torque).
+        motion: Adjustment parameters.
+        ramp: SPCM parameters (``dam``).
+        dither: Jam recovery of the SPCM ramp (``dam``; ``None`` = none).
+        tau_norm: Normalised torques of the constant-torque phase.
+        mass_kg: Object mass used for the normalisation [kg].
+        grasp_max_s: Longest time given to the torque phase to settle [s].
+        lift_mm: ``direct``: how far the hand rises with the object [mm].
+        release: The table-lowering check.
+    """
+
+    approach: ApproachParams
+    then: str = "sliding"
+    motion: AdjustmentMotion = AdjustmentMotion()
+    ramp: SpcmRamp = SpcmRamp()
+    dither: DitherParams | None = DitherParams()
+    tau_norm: tuple[float, ...] = (2.0, 1.5)
+    mass_kg: float = 0.04
+    grasp_max_s: float = 3.0
+    lift_mm: float = 30.0
+    release: ReleaseCheck = ReleaseCheck()
+
+    name = "initial_adjustment"
+
+    def __post_init__(self) -> None:
+        if self.then not in CONTINUATIONS:
+            raise InvalidCommand(
+                f"unknown continuation {self.then!r}; valid: {', '.join(CONTINUATIONS)}"
+            )
+        check_tau_norm(self.tau_norm)
+        for name in ("mass_kg", "grasp_max_s", "lift_mm"):
+            check_positive(name, getattr(self, name))
+
+    @property
+    def label(self) -> str:
+        """Strategy name in the flow diagram / GGS (``sliding_rotating``, ``dam_rotating``...)."""
+        return f"{self.then}_rotating"
+
+    def run(self, driver: HandDriver, log: PhaseLog, /) -> None:
+        out = approach(driver, self.approach, log)
+        if not out.touched_table:
+            return
+        adj = initial_adjustment(driver, out, self.approach.h_object_mm, self.motion, log)
+        if not adj.rotated:
+            log.notes["gave_up"] = "the object did not rotate"
+            return
+        kw = dict(tau_norm=self.tau_norm, mass_kg=self.mass_kg, grasp_max_s=self.grasp_max_s,
+                  release=self.release)
+        if self.then == "dam":
+            dam_after_contact(driver, log, self.ramp, self.dither, **kw)  # type: ignore[arg-type]
+            return
+        if self.then == "regrasping":
+            _, _, stops = _roles(driver)
+            with log.phase(driver, "swing"):
+                for i in stops:
+                    a, d = tip_ad(driver, i)
+                    move_tips(driver, {i: (a + self.motion.back_off_mm, d)},
+                              speed_mm_per_s=self.motion.speed_mm_per_s)
+            with log.phase(driver, "insert_rest"):
+                x_c = float(np.mean([tip_x_mm(driver, i) for i in range(driver.hand.n_fingers)]))
+                insert_along_table(driver, stops, out.table_z_mm, x_c,
+                                   speed_mm_per_s=self.motion.speed_mm_per_s,
+                                   contact_torque_Nm=self.motion.contact_torque_Nm)
+        if self.then != "direct":
+            finish_with_torque(driver, log, **kw)  # type: ignore[arg-type]
+            return
+        from robot.strategies.base import (
+            apply_torques,
+            lower_table,
+            normalised_torques_Nm,
+            wait_settled,
+        )
+
+        with log.phase(driver, "grasp"):
+            apply_torques(driver, normalised_torques_Nm(driver, self.tau_norm, self.mass_kg))
+            log.notes["grasp_settled"] = wait_settled(driver, max_s=self.grasp_max_s)
+        with log.phase(driver, "lift"):
+            move_hand_to(driver, driver.hand_z_mm() + self.lift_mm, speed_mm_per_s=40.0)
+            driver.wait(0.2)
+        with log.phase(driver, "table_down"):
+            r = self.release
+            lower_table(driver, drop_mm=r.drop_mm, speed_mm_per_s=r.speed_mm_per_s,
+                        hold_s=r.hold_s)

@@ -1,0 +1,169 @@
+"""Grasp experiments over object shape x size x surface (dissertation Fig. 5.1 for the DAM and
+Fig. 5.5 for the GGS).
+
+Each cell simulates one grasp of a column of the given shape with ``H_object = d_obj * D_tip`` and
+the surface's friction. ``paper`` and ``rubber`` are two friction values: :data:`SURFACE_MU` (paper
+on the links about 0.3-0.5, rubber about 1.0-1.3; the thesis' success maps use mu = 0.7 and 1.3).
+The simulation is deterministic; ``seed`` is recorded in the frame only. Tasks are top-level
+functions over plain data, so any ``map_fn`` (e.g. a process pool's ``map``) can run them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from robot.exceptions import InvalidCommand
+
+SURFACE_MU: dict[str, float] = {"paper": 0.4, "rubber": 1.2}
+SWEEP_STRATEGIES: tuple[str, ...] = ("dam", "ggs")
+DEFAULT_SHAPES: tuple[str, ...] = ("circle", "hexagon", "rectangle", "triangle")
+DEFAULT_D_OBJ: tuple[float, ...] = (0.8, 1.2, 1.6, 2.4, 3.2)
+
+MapFn = Callable[[Callable[[dict[str, Any]], dict[str, Any]], list], list]
+
+
+def run_object_cell(task: dict[str, Any], /) -> dict[str, Any]:
+    """Simulate one cell (plain-data in and out, picklable).
+
+    Args:
+        task: ``strategy``, ``shape``, ``surface``, ``mu``, ``d_obj``, ``mass_kg``, ``max_sim_s``.
+
+    Returns:
+        The frame row.
+    """
+    from robot.simulate import SimOptions, simulate
+    from robot.strategies.ggs_executor import StrategyKit
+    from robot.strategies.registry import make_strategy
+    from transfer.column import Column, section_from_height
+    from transfer.geometry import d_robot
+    from transfer.ggs import ggs_plan
+    from transfer.hand import Hand
+
+    hand = Hand.thesis()
+    h = float(task["d_obj"]) * hand.d_tip_mm
+    column = Column.from_mu(section_from_height(task["shape"], h), float(task["mu"]),
+                            mass_kg=float(task["mass_kg"]), surface=task["surface"])
+    row: dict[str, Any] = {
+        "strategy": task["strategy"], "shape": task["shape"], "surface": task["surface"],
+        "mu": column.mu, "d_obj": float(task["d_obj"]), "h_object_mm": h,
+        "d_robot": d_robot(column.circumference_mm, hand.l_r_mm), "seed": task.get("seed", 0),
+    }
+    if task["strategy"] == "dam":
+        strategy = make_strategy("dam", column)
+        chosen = "dam"
+    else:
+        g = ggs_plan(column, hand)
+        chosen = g.strategy
+        strategy = StrategyKit(mass_kg=column.mass_kg, dither=g.dither).make(chosen, h)
+    res = simulate(hand, column, strategy, options=SimOptions(max_sim_s=float(task["max_sim_s"])))
+    row.update(
+        chosen=chosen, success=bool(res.success), outcome=res.outcome, status=res.status,
+        I_a=res.I_a, I_b=res.I_b, sim_time_s=res.sim_time_s, wall_s=res.wall_s,
+    )
+    return row
+
+
+def objects_sweep(
+    strategy: str,
+    /,
+    *,
+    shapes: Sequence[str] = DEFAULT_SHAPES,
+    d_obj: Sequence[float] = DEFAULT_D_OBJ,
+    surfaces: Sequence[str] = ("paper", "rubber"),
+    map_fn: MapFn | None = None,
+    seed: int = 0,
+    mass_kg: float = 0.04,
+    max_sim_s: float = 40.0,
+):  # noqa: ANN201 - pandas.DataFrame (imported lazily)
+    """Success of ``strategy`` over shape x d_obj x surface (Fig. 5.1 / 5.5).
+
+    Args:
+        strategy: ``dam`` (the DAM alone, Fig. 5.1) or ``ggs`` (Fig. 5.5: direct for d_robot > 1,
+            else DAM, with the initial adjustment for triangles and rectangles, dither recovery).
+        shapes: Cross-section shapes (:data:`transfer.column.SHAPES`).
+        d_obj: Sizes H_object / D_tip [-].
+        surfaces: Keys of :data:`SURFACE_MU`.
+        map_fn: ``map_fn(fn, tasks) -> results`` (default: the built-in serial ``map``).
+        seed: Recorded in the frame (the simulation is deterministic).
+        mass_kg: Object mass [kg].
+        max_sim_s: Simulated-time limit per cell [s].
+
+    Returns:
+        DataFrame, one row per cell: strategy, shape, surface, mu, d_obj, h_object_mm, d_robot,
+        seed, chosen, success, outcome, status, I_a, I_b, sim_time_s, wall_s.
+
+    Raises:
+        InvalidCommand: unknown strategy / surface / shape, or a non-positive size.
+    """
+    import pandas as pd
+
+    from transfer.column import SHAPES
+
+    if strategy not in SWEEP_STRATEGIES:
+        raise InvalidCommand(
+            f"unknown sweep strategy {strategy!r}; valid: {', '.join(SWEEP_STRATEGIES)}"
+        )
+    for s in surfaces:
+        if s not in SURFACE_MU:
+            raise InvalidCommand(f"unknown surface {s!r}; valid: {', '.join(SURFACE_MU)}")
+    for s in shapes:
+        if s not in SHAPES:
+            raise InvalidCommand(f"unknown shape {s!r}; valid: {', '.join(SHAPES)}")
+    for d in d_obj:
+        if not (math.isfinite(d) and d > 0):
+            raise InvalidCommand(f"`d_obj` values must be positive, got {list(d_obj)}")
+    tasks = [
+        {"strategy": strategy, "shape": sh, "surface": su, "mu": SURFACE_MU[su], "d_obj": float(d),
+         "mass_kg": mass_kg, "max_sim_s": max_sim_s, "seed": seed}
+        for su in surfaces for sh in shapes for d in d_obj
+    ]
+    rows = list(map(run_object_cell, tasks)) if map_fn is None else list(
+        map_fn(run_object_cell, tasks))
+    return pd.DataFrame(rows)
+
+
+def plot_objects(frame: Any, path: str | Path, /, *, title: str | None = None) -> Path:
+    """Fig. 5.1 / 5.5 style: shape on x, d_obj on y, O = success, x = failure; one panel per
+    surface. Returns the written path."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from humanobs.io import atomic_path
+
+    need = {"shape", "surface", "d_obj", "success"}
+    missing = need - set(frame.columns)
+    if missing:
+        raise InvalidCommand(f"objects frame lacks columns {sorted(missing)}")
+    surfaces = list(dict.fromkeys(frame["surface"]))
+    shapes = [s for s in DEFAULT_SHAPES if s in set(frame["shape"])]
+    shapes += [s for s in dict.fromkeys(frame["shape"]) if s not in shapes]
+    fig, axes = plt.subplots(1, max(len(surfaces), 1), figsize=(4.2 * max(len(surfaces), 1), 4.0),
+                             squeeze=False, sharey=True)
+    for ax, surface in zip(axes[0], surfaces, strict=False):
+        sub = frame[frame["surface"] == surface]
+        for k, shape in enumerate(shapes):
+            cell = sub[sub["shape"] == shape]
+            ok = cell[cell["success"].astype(bool)]
+            bad = cell[~cell["success"].astype(bool)]
+            ax.scatter([k] * len(ok), ok["d_obj"], marker="o", facecolors="none",
+                       edgecolors="k", s=60)
+            ax.scatter([k] * len(bad), bad["d_obj"], marker="x", c="k", s=50)
+        ax.set_xticks(range(len(shapes)), shapes)
+        ax.set_xlim(-0.5, len(shapes) - 0.5)
+        ax.set_title(f"{surface} (mu = {SURFACE_MU.get(surface, float('nan')):.1f})")
+        ax.set_xlabel("shape")
+        ax.grid(True, axis="y", alpha=0.3)
+    axes[0][0].set_ylabel("d_obj = H_object / D_tip")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    out = Path(path)
+    with atomic_path(out) as tmp:
+        fig.savefig(tmp, format=out.suffix.lstrip(".") or "png", dpi=120)
+    plt.close(fig)
+    return out

@@ -1,0 +1,42 @@
+"""``scalegrasp replay``: execute a grasp plan (``scalegrasp plan ... --out plan.json``) on the
+simulated hand through the GGS / flow-diagram executors and write a result JSON."""
+
+from __future__ import annotations
+
+import argparse
+
+NAME = "replay"
+HELP = "execute a plan JSON on the MuJoCo hand (GGS, then the strategy flow diagram) -> result JSON"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("plan", help="plan .json written by `scalegrasp plan`")
+    parser.add_argument("--mode", default="auto", choices=("auto", "ggs", "flow"),
+                        help="auto: GGS choice then the flow diagram on failure (default); "
+                        "ggs: GGS only; flow: flow diagram only")
+    parser.add_argument("--max-sim-s", type=float, default=60.0,
+                        help="simulated-time limit [s] (60)")
+    parser.add_argument("--tau-norm", type=float, nargs="+", default=None, metavar="T",
+                        help="override the plan's normalised torques tau_j/(m_B g l_j)")
+    parser.add_argument("--video", default=None, help="write a headless video (.mp4) of the run")
+    parser.add_argument("--out", required=True, help="result .json file")
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.video:
+        from robot.render import prepare_gl
+
+        prepare_gl()  # before mujoco is imported
+    from robot.replay import ReplayOptions, load_plan, replay
+    from scalegrasp.io import write_json
+
+    plan = load_plan(args.plan)
+    options = ReplayOptions(
+        max_sim_s=args.max_sim_s,
+        mode=args.mode,
+        tau_norm=None if args.tau_norm is None else tuple(args.tau_norm),
+    )
+    result = replay(plan, options=options, video_path=args.video)
+    result["plan"] = str(args.plan)
+    write_json(args.out, result)
+    return 0
