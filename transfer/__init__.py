@@ -10,6 +10,8 @@ joint stiffness [N m / rad], contact stiffness [N/mm], mass [kg].
 """
 
 from transfer.column import SHAPES, Circle, Column, Rectangle, RegularPolygon, section_from_height
+from transfer.cones import boundary_direction, boundary_projector, in_cone, span_vectors
+from transfer.csm import CSMOptions, CSMResult, csm_lift, grasp_matrix_t, solve_csm
 from transfer.exceptions import (
     InvalidHand,
     InvalidObject,
@@ -31,8 +33,16 @@ from transfer.geometry import (
 from transfer.ggs import DitherParams, GGSPlan, ggs_plan
 from transfer.guideline import GuidelineGroup, guideline_group
 from transfer.hand import Finger, Hand
+from transfer.liftmap import LiftMap, lift_cell, lift_map
 from transfer.plan import Plan, make_plan
 from transfer.presets import load_hand
+from transfer.spcm import SPCMState, StartPosture, spcm_state, start_posture
+from transfer.stiffness import (
+    EquilibriumContact,
+    equilibrium_contact,
+    estimate_stiffness,
+    stiffness_from_displacements,
+)
 from transfer.success import (
     HandPosture,
     ObjectPose,
@@ -40,8 +50,31 @@ from transfer.success import (
     success_indices,
     worst_case_indices,
 )
+from transfer.sufficient import SufficientResult, sufficient_condition
 
 __all__ = [
+    "StartPosture",
+    "SPCMState",
+    "start_posture",
+    "spcm_state",
+    "span_vectors",
+    "in_cone",
+    "boundary_direction",
+    "boundary_projector",
+    "SufficientResult",
+    "sufficient_condition",
+    "CSMOptions",
+    "CSMResult",
+    "csm_lift",
+    "solve_csm",
+    "grasp_matrix_t",
+    "LiftMap",
+    "lift_map",
+    "lift_cell",
+    "EquilibriumContact",
+    "equilibrium_contact",
+    "estimate_stiffness",
+    "stiffness_from_displacements",
     "SHAPES",
     "Circle",
     "Column",
