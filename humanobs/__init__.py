@@ -1,7 +1,9 @@
 """humanobs: human grasp observation.
 
-Side-view videos of a hand grasping a column object -> marker trajectories -> finger joint angles and
-object pose -> events (DAM onset T_a, initial adjustment motion) -> grasp pattern -> classification maps
+Side-view videos of a hand grasping a column object -> marker trajectories -> finger joint angles
+and
+object pose -> events (DAM onset T_a, initial adjustment motion) -> grasp pattern -> classification
+maps
 (dissertation chapters 2-3).
 
 Conventions used throughout the package:

@@ -1,7 +1,9 @@
 """Exceptions of the humanobs package.
 
-Every error a user can cause with bad input is a :class:`HumanobsError` (a ``ValueError``) whose message
-names the file (and row, where there is one), the bad value and what would be valid. The batch layer turns
+Every error a user can cause with bad input is a :class:`HumanobsError` (a ``ValueError``) whose
+message
+names the file (and row, where there is one), the bad value and what would be valid. The batch
+layer turns
 these into ``status=error`` rows; anything else is a bug.
 """
 

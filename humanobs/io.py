@@ -1,7 +1,7 @@
 """Atomic file output: nothing half-written is ever left under its final name.
 
-Every writer writes to a temporary file in the destination folder and ``os.replace``-s it into place,
-so a crash leaves either the old file or the new one.
+Every writer writes to a temporary file in the destination folder and ``os.replace``-s it into
+place, so a crash leaves either the old file or the new one.
 """
 
 from __future__ import annotations
@@ -26,9 +26,14 @@ def atomic_path(path: str | Path, /) -> Iterator[Path]:
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(
+        prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}", dir=path.parent
+    )
     os.close(fd)
     tmp_path = Path(tmp)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp_path, 0o666 & ~umask)  # mkstemp creates 0600; give the file ordinary permissions
     try:
         yield tmp_path
         os.replace(tmp_path, path)

@@ -1,8 +1,11 @@
 """Marker sets: which markers exist and how they form the finger chains.
 
-A marker set names the markers and groups them into kinematic chains (wrist -> ... -> tip) plus the two
-object markers. The joint angle at an inner marker ``m_j`` of a chain is the signed angle from segment
-``m_{j-1} -> m_j`` to segment ``m_j -> m_{j+1}`` (CCW positive in the table frame) times the chain's sign;
+A marker set names the markers and groups them into kinematic chains (wrist -> ... -> tip) plus the
+two
+object markers. The joint angle at an inner marker ``m_j`` of a chain is the signed angle from
+segment
+``m_{j-1} -> m_j`` to segment ``m_j -> m_{j+1}`` (CCW positive in the table frame) times the
+chain's sign;
 the chain's tip angle is the angle of its last segment from +x, CCW positive times the sign.
 
 The default (DESIGN.md, binding):
@@ -43,7 +46,8 @@ class Chain:
         name: Chain name, e.g. ``"index"``.
         sign: +1 if CCW rotation is positive for this chain, -1 if CW is positive.
         markers: Marker names from the root (wrist) to the tip, at least 3.
-        joint_angles: Output column names for the angles at ``markers[1:-1]`` (len(markers) - 2 names).
+        joint_angles: Output column names for the angles at ``markers[1:-1]`` (len(markers) - 2
+        names).
         tip_angle: Output column name for the absolute angle of the last segment.
     """
 
@@ -101,7 +105,8 @@ class MarkerSet:
 
     @property
     def names(self) -> tuple[str, ...]:
-        """All marker names in a fixed order: chain markers (first occurrence) then object markers."""
+        """All marker names in a fixed order: chain markers (first occurrence) then object
+        markers."""
         out: list[str] = []
         for c in self.chains:
             out.extend(m for m in c.markers if m not in out)

@@ -1,9 +1,11 @@
 """robot: a hand that executes grasp strategies (dissertation chapters 2, 4, 5).
 
-``HandDriver`` is the interface every strategy talks to; ``MujocoHand`` implements it on a MuJoCo scene
+``HandDriver`` is the interface every strategy talks to; ``MujocoHand`` implements it on a MuJoCo
+scene
 generated from ``transfer``'s ``Hand`` and ``Column``. ``robot`` imports ``transfer``'s types only.
 
-Names that need MuJoCo are imported lazily (module ``__getattr__``), so ``import robot`` does not load
+Names that need MuJoCo are imported lazily (module ``__getattr__``), so ``import robot`` does not
+load
 MuJoCo: the headless-rendering path must be able to set ``MUJOCO_GL`` before MuJoCo is imported.
 """
 

@@ -1,7 +1,8 @@
 """The ``scalegrasp`` command line.
 
-Subcommands live in :mod:`scalegrasp.commands` (one module each, discovered at start-up). A user error
-(a ``HumanobsError``, ``TransferError``, ``RobotError`` or ``ScalegraspError``) is printed as one
+Subcommands live in :mod:`scalegrasp.commands` (one module each, discovered at start-up). A user
+error (a ``HumanobsError``, ``TransferError``, ``RobotError`` or ``ScalegraspError``) is printed as
+one
 ``error: ...`` line with exit status 2, never as a traceback.
 """
 
@@ -29,7 +30,7 @@ def _user_errors() -> tuple[type[BaseException], ...]:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="scalegrasp",
-        description="Human grasp observation -> grasp strategies -> a robot hand that executes them.",
+        description="Human grasp observation -> grasp strategies -> a robot hand executing them.",
     )
     parser.add_argument("--version", action="version", version=f"scalegrasp {__version__}")
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress details")

@@ -2,4 +2,4 @@
 
 
 class ScalegraspError(RuntimeError):
-    """A user error detected by the CLI / batch layer; printed as ``error: ...`` with exit code 2."""
+    """A user error detected by the CLI / batch layer; printed as ``error: ...``, exit code 2."""

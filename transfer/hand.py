@@ -1,12 +1,16 @@
 """Robot hand descriptions (dissertation Sec. 2.3, Fig. 2.8, Fig. 2.10, Fig. 4.6).
 
 World frame Sigma_R (used by every ``transfer`` analysis): x horizontal across the palm, y along the
-object's axis, z up; the table is z = 0. The hand is planar per finger (assumption A2-2): finger ``i``
-moves in the x-z plane ``y = base_y_mm``, its base joint on the palm at ``x = base_x_mm``. Joint angles
-are relative (link ``j`` w.r.t. link ``j-1``), in [rad] inside the package; all zero = the finger fully
+object's axis, z up; the table is z = 0. The hand is planar per finger (assumption A2-2): finger
+``i``
+moves in the x-z plane ``y = base_y_mm``, its base joint on the palm at ``x = base_x_mm``. Joint
+angles
+are relative (link ``j`` w.r.t. link ``j-1``), in [rad] inside the package; all zero = the finger
+fully
 open, pointing horizontally away from the palm (so the open fingertip distance is
 ``palm_width + 2 * finger length = L_r``); positive = flexion, turning the finger down towards the
-table and then inwards. Fingers with ``side = -1`` sit on the left (negative x), ``side = +1`` on the
+table and then inwards. Fingers with ``side = -1`` sit on the left (negative x), ``side = +1`` on
+the
 right. See :mod:`transfer.kinematics`.
 
 All lengths in [mm], torques in [N m], stiffness in [N m / rad].
@@ -35,7 +39,8 @@ class Finger:
         base_y_mm: Base position along the object axis (y) [mm].
         spcm_modes: Joint control mode per joint during SPCM (Sec. 4.2.4 default: compliant, locked,
             position-controlled).
-        k_theta_scale: This finger's share of the SPCM stiffness: k_theta_i = k_theta_scale * k_theta.
+        k_theta_scale: This finger's share of the SPCM stiffness: k_theta_i = k_theta_scale *
+        k_theta.
     """
 
     link_lengths_mm: tuple[float, ...]
@@ -109,7 +114,8 @@ class Hand:
     """A multi-fingered robot hand (planar fingers on a flat palm).
 
     The default is the dissertation's hand: 3 identical fingers with links 40/25/25 mm, fingertip
-    diameter D_tip = 10 mm, fingertip distance when open L_r = 224 mm (Sec. 5.3), one finger opposing
+    diameter D_tip = 10 mm, fingertip distance when open L_r = 224 mm (Sec. 5.3), one finger
+    opposing
     two, palm width 44 mm (so that 2 * 90 mm + 44 mm = L_r). SPCM roles per Sec. 4.2.4: first joint
     compliant, second locked, third position-controlled; k_theta1 = k_theta, k_theta2 = k_theta3 =
     k_theta / 2.

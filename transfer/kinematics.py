@@ -1,7 +1,8 @@
 """Planar finger kinematics in the world frame (see :mod:`transfer.hand` for the conventions).
 
 A finger with relative joint angles ``q`` [rad] (shape ``(..., m)``) has cumulative link angles
-``phi_j = q_1 + ... + q_j``; link ``j`` points along ``u(phi_j) = (side * cos phi_j, -sin phi_j)`` in the
+``phi_j = q_1 + ... + q_j``; link ``j`` points along ``u(phi_j) = (side * cos phi_j, -sin phi_j)``
+in the
 finger's (x, z) plane. The base joint sits at ``(base_x_mm, z_palm_mm)``.
 """
 
@@ -58,7 +59,8 @@ def joint_positions(
         z_palm_mm: Height of the finger base joints above the table [mm].
 
     Returns:
-        (..., m + 1, 2) points (x, z) [mm]: base joint, joints 2..m, fingertip (end of the last link).
+        (..., m + 1, 2) points (x, z) [mm]: base joint, joints 2..m, fingertip (end of the last
+        link).
     """
     u = link_directions(finger, q_rad)
     seg = u * np.asarray(finger.link_lengths_mm)[:, None]
@@ -96,7 +98,8 @@ def point_jacobian(
     p = pts[link] + s_mm * u + offset_mm * n
     jac = np.zeros((2, m))
     # Every joint k <= link rotates the point about joint k in the flexion sense: d p = omega x r,
-    # with the planar "flexion rotation" R' r = (-s r_z, s r_x) in (x, z) for side s (checked by FD).
+    # with the planar "flexion rotation" R' r = (-s r_z, s r_x) in (x, z) for side s (checked by
+    # FD).
     s = finger.side
     for k in range(link + 1):
         r = p - pts[k]

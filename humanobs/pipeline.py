@@ -1,0 +1,327 @@
+"""One trial from video to grasp pattern: the unit of work of ``scalegrasp analyze``.
+
+:func:`analyze_trial` runs video probing, marker identification (``markers_init`` or automatic),
+tracking, kinematics and event analysis for one :class:`~humanobs.manifest.TrialSpec`, writes
+
+* ``DIR/<trial_id>/markers.csv``, ``kinematics.csv``, ``events.json`` (DESIGN.md layouts),
+* ``DIR/<trial_id>/labeled.avi`` when asked for,
+* ``DIR/<trial_id>/inputs.json`` last: hashes of the input files, the analysis-relevant manifest
+  values, the options, the result row and hashes of the outputs (what :func:`resume_row` checks),
+
+all atomically, and returns the trial's ``trials.csv`` row. A user error (any
+:class:`~humanobs.exceptions.HumanobsError`, or an unwritable output) never raises: the row gets
+``status = "error"`` and a message naming the manifest row, the file and the problem.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import itertools
+import json
+import math
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from humanobs.exceptions import HumanobsError, MarkerInitError, VideoError
+from humanobs.io import write_csv, write_json, write_text, write_with
+from humanobs.kinematics import KinematicsOptions, compute_kinematics
+from humanobs.manifest import TrialRowError, TrialSpec
+from humanobs.markers import TrackerOptions, auto_init, read_markers_init, track_markers
+from humanobs.markerset import DEFAULT_MARKER_SET, MarkerSet, load_marker_set
+
+PIPELINE_VERSION = 1
+"""Bumped when the analysis changes in a way that invalidates stored results (``--resume``)."""
+
+RESULT_COLUMNS: tuple[str, ...] = (
+    "trial_id", "status", "error", "pattern", "d_h", "T_a_s", "initial_adjustment", "n_frames",
+    "fps", "visible_fraction",
+)
+"""Leading columns of every ``trials.csv`` row; the manifest columns follow."""
+
+MANIFEST_OUTPUT_COLUMNS: tuple[str, ...] = (
+    "video", "mm_per_px", "hand_span_mm", "object_shape", "object_circumference_mm", "surface",
+    "markers_init", "marker_set", "subject", "label",
+)
+"""Manifest columns always present in ``trials.csv`` (after :data:`RESULT_COLUMNS`), then extras."""
+
+_OUTPUTS = ("markers.csv", "kinematics.csv", "events.json")
+_LABELED = "labeled.avi"
+_INPUTS = "inputs.json"
+
+
+@dataclass(frozen=True)
+class AnalyzeOptions:
+    """Options of :func:`analyze_trial`.
+
+    Attributes:
+        kinematics: Gap filling and low-pass filtering.
+        tracker: Marker detection and tracking options.
+        labeled_video: Also write ``labeled.avi`` (the video with marker labels drawn on).
+    """
+
+    kinematics: KinematicsOptions = field(default_factory=KinematicsOptions)
+    tracker: TrackerOptions = field(default_factory=TrackerOptions)
+    labeled_video: bool = False
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.kinematics, KinematicsOptions):
+            raise HumanobsError(f"`kinematics` must be KinematicsOptions, got {self.kinematics!r}")
+        if not isinstance(self.tracker, TrackerOptions):
+            raise HumanobsError(f"`tracker` must be TrackerOptions, got {self.tracker!r}")
+        if not isinstance(self.labeled_video, bool):
+            raise HumanobsError(f"`labeled_video` must be a bool, got {self.labeled_video!r}")
+
+    def analysis_dict(self) -> dict[str, Any]:
+        """The options that change the analysis results, JSON-normalised (not ``labeled_video``)."""
+        return _json_normal({
+            "kinematics": dataclasses.asdict(self.kinematics),
+            "tracker": dataclasses.asdict(self.tracker),
+        })
+
+
+def _json_normal(obj: Any) -> Any:
+    """``obj`` as it reads back from JSON (tuples -> lists, paths -> str), for comparisons."""
+    return json.loads(json.dumps(obj, default=str))
+
+
+def sha256_file(path: Path, /) -> str:
+    """Hex SHA-256 of a file's contents (read in 1 MiB chunks)."""
+    h = hashlib.sha256()
+    with path.open("rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def _row(values: dict[str, Any], **result: Any) -> dict[str, Any]:
+    row: dict[str, Any] = dict.fromkeys(RESULT_COLUMNS, None)
+    row["error"] = ""
+    row["pattern"] = ""
+    row.update(result)
+    for k, v in values.items():
+        if k != "trial_id":
+            row[k] = v
+    for k in MANIFEST_OUTPUT_COLUMNS:
+        row.setdefault(k, "")
+    return row
+
+
+def error_row(err: TrialRowError, /) -> dict[str, Any]:
+    """The ``trials.csv`` row of a manifest row that failed validation (raw values kept)."""
+    return _row(dict(err.values), trial_id=err.trial_id, status="error", error=err.message)
+
+
+def failed_row(spec: TrialSpec, message: str, /) -> dict[str, Any]:
+    """The ``trials.csv`` row of a valid manifest row whose analysis failed with ``message``."""
+    return _row(spec.manifest_values(), trial_id=spec.trial_id, status="error", error=message,
+                d_h=spec.d_h)
+
+
+def _prefix(path: Path | None, message: str) -> str:
+    """``message`` with ``path`` in front unless the message already names it."""
+    if path is None or str(path) in message:
+        return message
+    return f"{path}: {message}"
+
+
+def _maybe_sha(path: Path | None) -> str | None:
+    return None if path is None else sha256_file(path)
+
+
+def _input_record(spec: TrialSpec, options: AnalyzeOptions) -> dict[str, Any]:
+    """What determines the analysis results of ``spec`` (for ``--resume``)."""
+    return _json_normal({
+        "pipeline_version": PIPELINE_VERSION,
+        "video_sha256": sha256_file(spec.video),
+        "markers_init_sha256": _maybe_sha(spec.markers_init),
+        "marker_set_sha256": _maybe_sha(spec.marker_set),
+        "values": {
+            "mm_per_px": spec.mm_per_px,
+            "object_shape": spec.object_shape,
+            "object_circumference_mm": spec.object_circumference_mm,
+        },
+        "options": options.analysis_dict(),
+    })
+
+
+def _clear_outputs(trial_dir: Path) -> None:
+    for name in (_INPUTS, *_OUTPUTS, _LABELED):  # inputs.json first: never a stale "done" mark
+        (trial_dir / name).unlink(missing_ok=True)
+
+
+def _frames_with_first(video: Path, need_first: bool) -> tuple[Iterator[Any], Any]:
+    """Frames of ``video`` as one decode pass, plus frame 0 (None when not needed)."""
+    from humanobs.video import iter_frames
+
+    frames = iter_frames(video)
+    try:
+        first = next(frames)
+    except StopIteration:
+        raise VideoError(f"{video}: the video has no frames") from None
+    return itertools.chain([first], frames), (first if need_first else None)
+
+
+def _run(spec: TrialSpec, trial_dir: Path, options: AnalyzeOptions) -> dict[str, Any]:
+    from humanobs.events import analyze_events
+    from humanobs.video import probe_video
+
+    marker_set: MarkerSet = (
+        DEFAULT_MARKER_SET if spec.marker_set is None else load_marker_set(spec.marker_set)
+    )
+    if spec.markers_init is not None and not spec.markers_init.is_file():
+        raise MarkerInitError(f"{spec.markers_init}: markers_init file does not exist")
+    if not spec.video.is_file():
+        raise VideoError(f"{spec.video}: video file does not exist")
+    if spec.video.stat().st_size == 0:
+        raise VideoError(f"{spec.video}: video file is empty (0 bytes)")
+    try:
+        info = probe_video(spec.video)
+    except VideoError as exc:
+        raise VideoError(_prefix(spec.video, str(exc))) from None
+    init = None
+    if spec.markers_init is not None:
+        try:
+            init = read_markers_init(spec.markers_init, marker_set)
+        except HumanobsError as exc:
+            raise MarkerInitError(_prefix(spec.markers_init, str(exc))) from None
+    frames, first = _frames_with_first(spec.video, init is None)
+    try:
+        if init is None:
+            try:
+                init = auto_init(first, marker_set)
+            except HumanobsError as exc:
+                why = str(exc)
+                if "automatic" not in why:
+                    why = f"no markers_init given and automatic identification failed: {why}"
+                raise MarkerInitError(
+                    f"{spec.video}: frame 0: {why}; add a markers_init CSV (marker,x_px,y_px) "
+                    "to the manifest row"
+                ) from None
+        track = track_markers(frames, init, fps=info.fps, width_px=info.width_px,
+                              height_px=info.height_px, options=options.tracker)
+    except HumanobsError as exc:
+        raise type(exc)(_prefix(spec.video, str(exc))) from None
+    finally:
+        close = getattr(frames, "close", None)
+        if close is not None:
+            close()
+    kin = compute_kinematics(track, marker_set, mm_per_px=spec.mm_per_px,
+                             options=options.kinematics)
+    events = analyze_events(kin, object_shape=spec.object_shape,
+                            object_circumference_mm=spec.object_circumference_mm,
+                            marker_set=marker_set)
+
+    write_csv(trial_dir / "markers.csv", track.to_frame())
+    write_csv(trial_dir / "kinematics.csv", kin)
+    ev = events.to_json()
+    if isinstance(ev, str):
+        write_text(trial_dir / "events.json", ev if ev.endswith("\n") else ev + "\n")
+    else:
+        write_json(trial_dir / "events.json", ev)
+    if options.labeled_video:
+        from humanobs.overlay import write_labeled_video
+
+        write_with(trial_dir / _LABELED, lambda tmp: write_labeled_video(spec.video, track, tmp))
+    t_a = events.T_a_s
+    return {
+        "pattern": str(events.pattern),
+        "T_a_s": None if t_a is None or not math.isfinite(float(t_a)) else float(t_a),
+        "initial_adjustment": bool(events.initial_adjustment),
+        "n_frames": int(track.xy_px.shape[0]),
+        "fps": float(info.fps),
+        "visible_fraction": float(track.visible.mean()) if track.visible.size else 0.0,
+    }
+
+
+def _output_hashes(trial_dir: Path, labeled: bool) -> dict[str, str]:
+    names = (*_OUTPUTS, _LABELED) if labeled else _OUTPUTS
+    return {n: sha256_file(trial_dir / n) for n in names}
+
+
+def analyze_trial(
+    spec: TrialSpec, out_dir: str | Path, options: AnalyzeOptions, /
+) -> dict[str, Any]:
+    """Analyse one trial and write its outputs under ``out_dir/<trial_id>/``.
+
+    Args:
+        spec: The validated manifest row.
+        out_dir: The analysis output folder (``DIR``).
+        options: Tracking, kinematics and output options.
+
+    Returns:
+        The ``trials.csv`` row: :data:`RESULT_COLUMNS` then every manifest column. On a user error
+        ``status`` is ``"error"``, ``error`` says what is wrong and where, no outputs are left in
+        the trial folder (stale outputs of an earlier run are removed first).
+    """
+    trial_dir = Path(out_dir) / spec.trial_id
+    try:
+        if trial_dir.exists():
+            _clear_outputs(trial_dir)
+        record = _input_record_safe(spec, options)
+        result = _run(spec, trial_dir, options)
+        write_json(trial_dir / _INPUTS, {
+            "inputs": record,
+            "manifest_row": spec.manifest_values(),
+            "result": result,
+            "outputs": _output_hashes(trial_dir, options.labeled_video),
+        })
+    except (HumanobsError, OSError) as exc:
+        if trial_dir.is_dir():
+            _clear_outputs(trial_dir)
+            try:
+                trial_dir.rmdir()  # only if empty
+            except OSError:
+                pass
+        return failed_row(spec, f"{spec.where}: {exc}")
+    return _row(spec.manifest_values(), trial_id=spec.trial_id, status="ok", d_h=spec.d_h,
+                **result)
+
+
+def _input_record_safe(spec: TrialSpec, options: AnalyzeOptions) -> dict[str, Any] | None:
+    """:func:`_input_record`, or None when an input file is missing (the analysis then reports
+    the missing file with a proper message)."""
+    try:
+        return _input_record(spec, options)
+    except OSError:
+        return None
+
+
+def resume_row(spec: TrialSpec, out_dir: str | Path, options: AnalyzeOptions, /
+               ) -> dict[str, Any] | None:
+    """The stored ``trials.csv`` row of an earlier successful run, if it is still valid.
+
+    Valid means: ``inputs.json`` exists and records the same input file contents (video,
+    markers_init, marker_set), analysis-relevant manifest values (mm_per_px, object_shape,
+    object_circumference_mm), analysis options and pipeline version, and every output is present
+    with the recorded hash (``labeled.avi`` too when ``options.labeled_video``). Manifest values
+    that do not change the analysis (hand_span_mm, surface, subject, label, extra columns) are taken
+    from ``spec``, so editing them needs no re-analysis.
+
+    Args:
+        spec: The manifest row.
+        out_dir: The analysis output folder.
+        options: The options of this run.
+
+    Returns:
+        The row (as :func:`analyze_trial` would return it), or None when the trial must be analysed.
+    """
+    trial_dir = Path(out_dir) / spec.trial_id
+    try:
+        stored = json.loads((trial_dir / _INPUTS).read_text(encoding="utf-8"))
+        if stored["inputs"] != _input_record(spec, options):
+            return None
+        outputs = stored["outputs"]
+        if options.labeled_video and _LABELED not in outputs:
+            return None
+        if any(sha256_file(trial_dir / n) != h for n, h in outputs.items()):
+            return None
+        result = stored["result"]
+        fields = ("pattern", "T_a_s", "initial_adjustment", "n_frames", "fps", "visible_fraction")
+        result = {k: result[k] for k in fields}
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return None
+    return _row(spec.manifest_values(), trial_id=spec.trial_id, status="ok", d_h=spec.d_h,
+                **result)

@@ -1,0 +1,182 @@
+"""``scalegrasp analyze MANIFEST.csv --out DIR``: every trial of a manifest, video to grasp pattern.
+
+Writes ``DIR/trials.csv`` (one row per manifest row, always, in manifest order) and
+``DIR/<trial_id>/`` (markers.csv, kinematics.csv, events.json, inputs.json, labeled.avi) for every
+trial analysed without error. Exit status 0 when the batch ran, even with error rows; 2 for a
+manifest that cannot be used at all (missing file, missing required columns).
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from humanobs.manifest import TrialSpec
+    from humanobs.pipeline import AnalyzeOptions
+
+NAME = "analyze"
+HELP = "track markers, compute kinematics, events and grasp patterns for every trial of a manifest"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("manifest", type=Path, metavar="MANIFEST.csv",
+                        help="manifest CSV, one row per trial (paths relative to its folder)")
+    parser.add_argument("--out", type=Path, required=True, metavar="DIR",
+                        help="output folder (DIR/trials.csv and DIR/<trial_id>/)")
+    parser.add_argument("--workers", type=int, default=1, metavar="N",
+                        help="worker processes (default 1)")
+    parser.add_argument("--resume", action="store_true",
+                        help="skip trials whose inputs and outputs are unchanged since the last "
+                             "run")
+    parser.add_argument("--labeled-video", action="store_true",
+                        help="also write DIR/<trial_id>/labeled.avi with the tracked markers drawn")
+    parser.add_argument("--cutoff-hz", type=float, default=None, metavar="F",
+                        help="low-pass cut-off of the marker trajectories [Hz] (0 = no filter; "
+                             "default 6)")
+    parser.add_argument("--max-gap-frames", type=int, default=None, metavar="K",
+                        help="interpolate hidden markers over gaps up to K frames (0 = never; "
+                             "default 5)")
+
+
+@dataclass(frozen=True)
+class AnalyzeSummary:
+    """Outcome of :func:`analyze_manifest`.
+
+    Attributes:
+        trials_csv: Path of the written ``trials.csv``.
+        rows: The ``trials.csv`` rows, in manifest order.
+        n_ok: Rows with ``status == "ok"``.
+        n_error: Rows with ``status == "error"``.
+        n_resumed: Ok rows taken from an earlier run (``--resume``).
+    """
+
+    trials_csv: Path
+    rows: tuple[dict[str, Any], ...]
+    n_ok: int
+    n_error: int
+    n_resumed: int
+
+    def line(self) -> str:
+        """One-line human summary."""
+        resumed = f", {self.n_resumed} resumed" if self.n_resumed else ""
+        return (f"analyze: {len(self.rows)} trials: {self.n_ok} ok, {self.n_error} error"
+                f"{resumed}; outputs in {self.trials_csv.parent} (table: {self.trials_csv})")
+
+
+def _analyze_task(spec: TrialSpec, *, out_dir: Path, options: AnalyzeOptions,
+                  resume: bool) -> tuple[dict[str, Any], bool]:
+    """One trial: the stored row when resuming an unchanged trial, else a fresh analysis."""
+    from humanobs.pipeline import analyze_trial, resume_row
+
+    if resume:
+        row = resume_row(spec, out_dir, options)
+        if row is not None:
+            return row, True
+    return analyze_trial(spec, out_dir, options), False
+
+
+def trials_columns(rows: list[dict[str, Any]]) -> list[str]:
+    """Column order of ``trials.csv``: result columns, manifest columns, then extra columns."""
+    from humanobs.pipeline import MANIFEST_OUTPUT_COLUMNS, RESULT_COLUMNS
+
+    cols = list(RESULT_COLUMNS) + list(MANIFEST_OUTPUT_COLUMNS)
+    for row in rows:
+        cols.extend(k for k in row if k not in cols)
+    return cols
+
+
+def analyze_manifest(manifest: Path, out_dir: Path, options: AnalyzeOptions, *, workers: int = 1,
+                     resume: bool = False, progress: bool = True) -> AnalyzeSummary:
+    """Analyse every trial of ``manifest`` into ``out_dir`` and write ``out_dir/trials.csv``.
+
+    Args:
+        manifest: The manifest CSV.
+        out_dir: Output folder (created if missing).
+        options: Analysis options.
+        workers: Worker processes.
+        resume: Reuse the results of unchanged trials.
+        progress: Show a progress bar on stderr.
+
+    Returns:
+        The summary (rows in manifest order).
+
+    Raises:
+        ManifestError: The manifest is missing or lacks required columns.
+        ScalegraspError: ``out_dir`` is not a folder or ``workers`` < 1.
+    """
+    import pandas as pd
+
+    from humanobs.io import write_csv
+    from humanobs.manifest import TrialRowError, TrialSpec, read_manifest
+    from humanobs.pipeline import error_row, failed_row
+    from scalegrasp.batch import TaskError, run_tasks
+    from scalegrasp.errors import ScalegraspError
+
+    entries = read_manifest(manifest)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise ScalegraspError(f"--out {out_dir}: exists and is not a folder")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    specs = [e for e in entries if isinstance(e, TrialSpec)]
+    task = functools.partial(_analyze_task, out_dir=out_dir.absolute(), options=options,
+                             resume=resume)
+    results = run_tasks(task, specs, workers=workers, desc="analyze", progress=progress)
+    by_id: dict[int, Any] = {id(s): r for s, r in zip(specs, results, strict=True)}
+    rows: list[dict[str, Any]] = []
+    n_resumed = 0
+    for entry in entries:
+        if isinstance(entry, TrialRowError):
+            rows.append(error_row(entry))
+            continue
+        result = by_id[id(entry)]
+        if isinstance(result, TaskError):
+            rows.append(failed_row(entry, f"{entry.where}: internal error while analysing "
+                                          f"{entry.video}: {result}"))
+            continue
+        row, resumed = result
+        n_resumed += resumed
+        rows.append(row)
+    trials_csv = out_dir / "trials.csv"
+    table = pd.DataFrame(rows, columns=trials_columns(rows))
+    table["n_frames"] = table["n_frames"].astype("Int64")
+    write_csv(trials_csv, table)
+    n_ok = sum(r["status"] == "ok" for r in rows)
+    return AnalyzeSummary(trials_csv, tuple(rows), n_ok, len(rows) - n_ok, n_resumed)
+
+
+def options_from_args(args: argparse.Namespace) -> AnalyzeOptions:
+    """:class:`AnalyzeOptions` from the command-line flags (defaults where not given)."""
+    from humanobs.kinematics import KinematicsOptions
+    from humanobs.pipeline import AnalyzeOptions
+
+    kw: dict[str, Any] = {}
+    if args.cutoff_hz is not None:
+        kw["cutoff_hz"] = args.cutoff_hz
+    if args.max_gap_frames is not None:
+        kw["max_gap_frames"] = args.max_gap_frames
+    return AnalyzeOptions(kinematics=KinematicsOptions(**kw), labeled_video=args.labeled_video)
+
+
+def report_errors(rows: tuple[dict[str, Any], ...], *, limit: int = 5) -> None:
+    """Print the first ``limit`` error messages to stderr."""
+    errors = [r for r in rows if r["status"] != "ok"]
+    for r in errors[:limit]:
+        print(f"  error: {r['error']}", file=sys.stderr)
+    if len(errors) > limit:
+        print(f"  ... and {len(errors) - limit} more error rows (see trials.csv)", file=sys.stderr)
+
+
+def run(args: argparse.Namespace) -> int:
+    from scalegrasp.errors import ScalegraspError
+
+    if args.workers < 1:
+        raise ScalegraspError(f"--workers must be >= 1, got {args.workers}")
+    summary = analyze_manifest(args.manifest, args.out, options_from_args(args),
+                               workers=args.workers, resume=args.resume)
+    report_errors(summary.rows)
+    print(summary.line())
+    return 0
