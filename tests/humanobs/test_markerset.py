@@ -27,7 +27,9 @@ def test_missing_file_names_the_file(tmp_path):
 
 def test_malformed_file_is_a_clear_error(tmp_path):
     p = tmp_path / "bad.toml"
-    p.write_text('[chains.index]\nsign = 1\nmarkers = ["a", "b"]\njoint_angles = []\ntip_angle = "t"\n')
+    p.write_text(
+        '[chains.index]\nsign = 1\nmarkers = ["a", "b"]\njoint_angles = []\ntip_angle = "t"\n'
+    )
     with pytest.raises(MarkerSetError, match="bad.toml.*at least 3 markers"):
         load_marker_set(p)
 
