@@ -39,6 +39,18 @@ _LAZY = {
     "make_strategy": "robot.strategies.registry",
     "STRATEGY_NAMES": "robot.strategies.registry",
     "judge": "robot.success",
+    "RollingGrasp": "robot.strategies.rolling",
+    "torque_map": "robot.sweeps.torque_map",
+    "spcm_map": "robot.sweeps.spcm",
+    "objects_sweep": "robot.sweeps.objects",
+    "plot_objects": "robot.sweeps.objects",
+    "replay": "robot.replay",
+    "ReplayOptions": "robot.replay",
+    "load_plan": "robot.replay",
+    "run_flow": "robot.strategies.flow_executor",
+    "ExecutorOptions": "robot.strategies.flow_executor",
+    "run_ggs": "robot.strategies.ggs_executor",
+    "StrategyKit": "robot.strategies.ggs_executor",
     "Judgement": "robot.success",
 }
 

@@ -45,7 +45,14 @@ class ModelOptions:
     Attributes:
         timestep_s: Integration step [s].
         link_mass_kg: Mass of every finger link [kg] (gravity-compensated).
-        joint_damping_Nms_per_rad: Viscous damping of the finger joints [N m s/rad].
+        joint_damping_Nms_per_rad: Viscous damping of the finger joints [N m s/rad] (gear train
+            and the velocity feedback of the joint controllers). The default makes the fingers
+            quasi-static, as the thesis' wire-driven hand is: damping, not link inertia, limits
+            their speed (a constant torque of 0.05 N m turns a free joint at ~2.5 rad/s).
+        damping_by_share: Scale finger ``i``'s joint damping by its ``k_theta_scale`` (thesis
+            hand: 1, 1/2, 1/2), like its torque share (:func:`robot.strategies.base.
+            normalised_torques_Nm`): the two fingers that together oppose one then move exactly
+            as their mirror image does, instead of half as fast.
         armature_kgm2: Reflected rotor inertia of the finger joints [kg m^2].
         joint_range_deg: (lower, upper) limit of every finger joint [deg].
         max_joint_torque_Nm: Actuator torque saturation of the finger joints [N m].
@@ -70,8 +77,9 @@ class ModelOptions:
 
     timestep_s: float = 0.001
     link_mass_kg: float = 0.01
-    joint_damping_Nms_per_rad: float = 0.002
-    armature_kgm2: float = 1e-4
+    joint_damping_Nms_per_rad: float = 0.02
+    damping_by_share: bool = True
+    armature_kgm2: float = 2e-4
     joint_range_deg: tuple[float, float] = (-60.0, 150.0)
     max_joint_torque_Nm: float = 0.5
     table_mu: float = 0.3
@@ -258,6 +266,9 @@ def build_mjcf(hand: Hand, column: Column, options: ModelOptions | None = None, 
     for i, finger in enumerate(hand.fingers):
         xml = ""
         closing = ""
+        damping = opt.joint_damping_Nms_per_rad * (
+            finger.k_theta_scale if opt.damping_by_share else 1.0
+        )
         for j, length in enumerate(finger.link_lengths_mm):
             jn, ln = joint_name(i, j), link_name(i, j)
             pos = (
@@ -269,7 +280,7 @@ def build_mjcf(hand: Hand, column: Column, options: ModelOptions | None = None, 
             xml += (
                 f'<body name="{ln}" pos="{pos}" gravcomp="1">'
                 f'<joint name="{jn}" type="hinge" axis="0 {finger.side} 0" range="{_v(lo, hi)}" '
-                f'damping="{_f(opt.joint_damping_Nms_per_rad)}" '
+                f'damping="{_f(damping)}" '
                 f'armature="{_f(opt.armature_kgm2)}"/>'
                 f'<geom name="{ln}" type="capsule" fromto="0 0 0 {_f(end)} 0 0" size="{_f(r)}" '
                 f'mass="{_f(opt.link_mass_kg)}" rgba="0.3 0.4 0.7 1"/>'

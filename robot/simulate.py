@@ -71,6 +71,8 @@ class SimulationResult:
         object_xz_mm: Final object centroid (x, height above the table) [mm].
         object_theta_deg: Final object rotation [deg].
         notes: Strategy notes (e.g. whether phases settled).
+        lifted_in: The phases during which the object was off the table (3 consecutive control
+            periods inside the phase), e.g. ``spcm`` when the DAM itself lifted it.
     """
 
     strategy: str
@@ -90,6 +92,7 @@ class SimulationResult:
     object_xz_mm: tuple[float, float] = (math.nan, math.nan)
     object_theta_deg: float = math.nan
     notes: dict[str, Any] = field(default_factory=dict)
+    lifted_in: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dictionary (NaN stays float; ``scalegrasp.io.write_json`` writes null)."""
@@ -110,10 +113,20 @@ class SimulationResult:
             "message": self.message,
             "object_xz_mm": list(self.object_xz_mm),
             "object_theta_deg": self.object_theta_deg,
+            "lifted_in": list(self.lifted_in),
             "notes": {
                 k: v for k, v in self.notes.items() if isinstance(v, bool | int | float | str)
             },
         }
+
+
+def _lifted_in(records: list[PhaseRecord], trace: ContactTrace) -> tuple[str, ...]:
+    """Phases during which the object was off the table (in phase order, no repeats)."""
+    out: list[str] = []
+    for rec in records:
+        if rec.phase not in out and trace.off_table_between(rec.t_start_s, rec.t_end_s):
+            out.append(rec.phase)
+    return tuple(out)
 
 
 def run_strategy(driver: MujocoHand, strategy: Strategy, /) -> SimulationResult:
@@ -148,6 +161,7 @@ def run_strategy(driver: MujocoHand, strategy: Strategy, /) -> SimulationResult:
             wall,
             message,
             notes=dict(log.notes),
+            lifted_in=_lifted_in(log.records, trace),
         )
     j = judge(driver, trace)
     return SimulationResult(
@@ -168,6 +182,7 @@ def run_strategy(driver: MujocoHand, strategy: Strategy, /) -> SimulationResult:
         object_xz_mm=j.object_xz_mm,
         object_theta_deg=j.object_theta_deg,
         notes=dict(log.notes),
+        lifted_in=_lifted_in(log.records, trace),
     )
 
 

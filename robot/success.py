@@ -54,12 +54,31 @@ class ContactTrace:
     @property
     def ever_off_table(self) -> bool:
         """The object lost contact with the table for at least 3 consecutive periods."""
+        return self.first_off_table_s is not None
+
+    def off_table_between(self, t_start_s: float, t_end_s: float, /, *, periods: int = 3) -> bool:
+        """The object was off the table for ``periods`` consecutive samples with times in
+        ``[t_start_s, t_end_s]`` [s]."""
         run = 0
-        for on in self.on_table:
+        for t, on in zip(self.time_s, self.on_table, strict=True):
+            if t < t_start_s - 1e-9 or t > t_end_s + 1e-9:
+                run = 0
+                continue
             run = 0 if on else run + 1
-            if run >= 3:
+            if run >= periods:
                 return True
         return False
+
+    @property
+    def first_off_table_s(self) -> float | None:
+        """Time [s] at which the object first left the table for at least 3 consecutive periods
+        (the start of that run); ``None`` if it never did."""
+        run = 0
+        for k, on in enumerate(self.on_table):
+            run = 0 if on else run + 1
+            if run >= 3:
+                return self.time_s[k - 2]
+        return None
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,13 @@ import numpy as np
 
 from robot.driver import HandDriver, PositionCommand
 from robot.exceptions import InvalidCommand
-from robot.strategies.base import PhaseLog, check_positive, hold_position, wait_until
+from robot.strategies.base import (
+    PhaseLog,
+    check_positive,
+    hold_position,
+    wait_settled,
+    wait_until,
+)
 from robot.strategies.planar import ik_tip_fixed_distal, tip_position_ad
 
 
@@ -39,6 +45,8 @@ class ApproachParams:
         descend_speed_mm_per_s: Hand speed while coming down [mm/s].
         follow_speed_mm_per_s: Fingertip speed along the table [mm/s].
         contact_torque_Nm: Torque change that signals a contact [N m].
+        follow_warmup_s: While following, the torque reference is re-read for this long [s]
+            (the fingertips' drag on the table is not a contact).
         max_descend_mm: Give up descending after this travel [mm].
     """
 
@@ -51,6 +59,7 @@ class ApproachParams:
     descend_speed_mm_per_s: float = 80.0
     follow_speed_mm_per_s: float = 25.0
     contact_torque_Nm: float = 0.01
+    follow_warmup_s: float = 0.1
     max_descend_mm: float = 200.0
 
     def __post_init__(self) -> None:
@@ -64,7 +73,7 @@ class ApproachParams:
             "palm_height_mm",
         ):
             check_positive(name, getattr(self, name))
-        for name in ("clearance_mm", "palm_clearance_mm"):
+        for name in ("clearance_mm", "palm_clearance_mm", "follow_warmup_s"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
                 raise InvalidCommand(f"`{name}` must be >= 0, got {v!r}")
@@ -161,16 +170,24 @@ def approach(driver: HandDriver, params: ApproachParams, log: PhaseLog, /) -> Ap
         a_now = [tip_position_ad(f, q[i, : f.n_joints])[0] for i, f in enumerate(hand.fingers)]
         a_min = [-abs(f.base_x_mm) for f in hand.fingers]
         active = [True] * n_f
+        wait_settled(driver, tol_rad=1e-3, window_s=0.05, min_s=0.05, max_s=0.5)
         tau0 = driver.joint_torques_Nm()
         step = params.follow_speed_mm_per_s * driver.control_period_s
+        # The drag of the fingertips on the table changes the torques once they move: the
+        # reference is re-read while the fingers get going (``follow_warmup_s``), so only a
+        # contact (a torque change on top of the steady drag) stops a finger.
+        t_warm = driver.time_s() + params.follow_warmup_s
         t_max = max(a - b for a, b in zip(a_now, a_min, strict=True)) / params.follow_speed_mm_per_s
         t_end = driver.time_s() + t_max + 1.0
         while any(active) and driver.time_s() < t_end:
             tau = driver.joint_torques_Nm()
+            warming = driver.time_s() < t_warm
+            if warming:
+                tau0 = tau
             for i, f in enumerate(hand.fingers):
                 if not active[i]:
                     continue
-                if float(np.nanmax(np.abs(tau[i] - tau0[i]))) > thr:
+                if not warming and float(np.nanmax(np.abs(tau[i] - tau0[i]))) > thr:
                     active[i] = False
                     touched_obj[i] = True
                     hold_position(driver, i)

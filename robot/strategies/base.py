@@ -143,6 +143,26 @@ def apply_torques(driver: HandDriver, tau_Nm: np.ndarray, /) -> None:
             driver.command(i, j, TorqueCommand(float(tau_Nm[i, j])))
 
 
+def ramp_torques(driver: HandDriver, tau_Nm: np.ndarray, /, *, duration_s: float) -> None:
+    """Constant torque control reached along a linear ramp of ``duration_s`` [s] (a soft start:
+    the torque set-point rises once per control period; 0 = a step).
+
+    Args:
+        driver: The hand.
+        tau_Nm: (n_fingers, n_joints) final torques [N m].
+        duration_s: Ramp time [s] (>= 0).
+    """
+    if not (math.isfinite(duration_s) and duration_s >= 0):
+        raise InvalidCommand(f"`duration_s` must be >= 0, got {duration_s!r}")
+    n = max(1, round(duration_s / driver.control_period_s))
+    start = driver.joint_torques_Nm()
+    start = np.where(np.isfinite(start), start, 0.0)
+    for k in range(1, n + 1):
+        apply_torques(driver, start + (tau_Nm - start) * (k / n))
+        if k < n:
+            driver.wait(driver.control_period_s)
+
+
 def hold_position(driver: HandDriver, finger: int, /) -> None:
     """Position-control every joint of ``finger`` at its current encoder angle."""
     q = driver.joint_angles_rad()

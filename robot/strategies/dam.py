@@ -18,10 +18,10 @@ from robot.strategies.approach import ApproachParams, approach
 from robot.strategies.base import (
     PhaseLog,
     Strategy,
-    apply_torques,
     check_positive,
     lower_table,
     normalised_torques_Nm,
+    ramp_torques,
     wait_settled,
     wait_until,
 )
@@ -42,6 +42,8 @@ class DamGrasp(Strategy):
         tau_bias_Nm: Bias torque of the compliant joint of finger 1 [N m] (scaled like k_theta).
         tau_norm: Normalised torques of the final constant-torque phase.
         mass_kg: Object mass used for the normalisation [kg].
+        grasp_max_s: Longest time given to the torque phase to settle [s].
+        torque_ramp_s: Soft start of the final constant torque command [s].
         release: The table-lowering check.
     """
 
@@ -53,6 +55,7 @@ class DamGrasp(Strategy):
     tau_norm: tuple[float, ...] = (2.0, 1.5)
     mass_kg: float = 0.04
     grasp_max_s: float = 3.0
+    torque_ramp_s: float = 0.5
     release: ReleaseCheck = ReleaseCheck()
 
     name = "dam"
@@ -62,6 +65,8 @@ class DamGrasp(Strategy):
         check_positive("ramp_rate_deg_per_s", self.ramp_rate_deg_per_s)
         check_positive("mass_kg", self.mass_kg)
         check_positive("grasp_max_s", self.grasp_max_s)
+        if not (math.isfinite(self.torque_ramp_s) and self.torque_ramp_s >= 0):
+            raise InvalidCommand(f"`torque_ramp_s` must be >= 0, got {self.torque_ramp_s!r}")
         if not (math.isfinite(self.delta_theta_p_deg) and 0 < self.delta_theta_p_deg <= 120):
             raise InvalidCommand(
                 f"`delta_theta_p_deg` must be in (0, 120] deg, got {self.delta_theta_p_deg!r}"
@@ -104,7 +109,8 @@ class DamGrasp(Strategy):
             )
             driver.wait(0.2)
         with log.phase(driver, "grasp"):
-            apply_torques(driver, normalised_torques_Nm(driver, self.tau_norm, self.mass_kg))
+            tau = normalised_torques_Nm(driver, self.tau_norm, self.mass_kg)
+            ramp_torques(driver, tau, duration_s=self.torque_ramp_s)
             log.notes["grasp_settled"] = wait_settled(driver, max_s=self.grasp_max_s)
         with log.phase(driver, "table_down"):
             r = self.release

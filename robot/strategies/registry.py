@@ -9,10 +9,11 @@ from robot.strategies.approach import ApproachParams
 from robot.strategies.base import Strategy
 from robot.strategies.dam import DamGrasp
 from robot.strategies.direct import DirectGrasp
+from robot.strategies.rolling import RollingGrasp
 from robot.strategies.sliding import SlidingGrasp
 from transfer.column import Column
 
-STRATEGY_NAMES: tuple[str, ...] = ("direct", "sliding", "dam")
+STRATEGY_NAMES: tuple[str, ...] = ("direct", "sliding", "dam", "rolling")
 
 
 def make_strategy(
@@ -54,6 +55,8 @@ def make_strategy(
     ap = ApproachParams(h_object_mm=column.h_object_mm)
     if name == "sliding":
         return SlidingGrasp(ap, tau_norm=tn, mass_kg=m)
+    if name == "rolling":
+        return RollingGrasp(ap, tau_norm=tn, mass_kg=m)
     kw: dict[str, float] = {}
     if k_theta_Nm_per_rad is not None:
         kw["k_theta_Nm_per_rad"] = k_theta_Nm_per_rad

@@ -16,10 +16,10 @@ from robot.strategies.approach import ApproachParams, approach
 from robot.strategies.base import (
     PhaseLog,
     Strategy,
-    apply_torques,
     check_positive,
     lower_table,
     normalised_torques_Nm,
+    ramp_torques,
     wait_settled,
 )
 
@@ -56,13 +56,16 @@ class SlidingGrasp(Strategy):
         tau_norm: Normalised torques (tau_1/(m_B g l_1), tau_2/(m_B g l_2)[, tau_3/(m_B g l_3)]).
         mass_kg: Object mass m_B used for the normalisation [kg] (known to the planner).
         grasp_max_s: Longest time given to the torque phase to settle [s].
+        torque_ramp_s: Soft start of the constant torque command [s] (bumpless transfer from
+            the approach's position control).
         release: The table-lowering check.
     """
 
     approach: ApproachParams
     tau_norm: tuple[float, ...] = (2.0, 1.5)
     mass_kg: float = 0.04
-    grasp_max_s: float = 3.0
+    grasp_max_s: float = 4.0
+    torque_ramp_s: float = 0.5
     release: ReleaseCheck = ReleaseCheck()
 
     name = "sliding"
@@ -71,13 +74,16 @@ class SlidingGrasp(Strategy):
         check_tau_norm(self.tau_norm)
         check_positive("mass_kg", self.mass_kg)
         check_positive("grasp_max_s", self.grasp_max_s)
+        if not (math.isfinite(self.torque_ramp_s) and self.torque_ramp_s >= 0):
+            raise InvalidCommand(f"`torque_ramp_s` must be >= 0, got {self.torque_ramp_s!r}")
 
     def run(self, driver: HandDriver, log: PhaseLog, /) -> None:
         out = approach(driver, self.approach, log)
         if not out.touched_table:
             return
         with log.phase(driver, "grasp"):
-            apply_torques(driver, normalised_torques_Nm(driver, self.tau_norm, self.mass_kg))
+            tau = normalised_torques_Nm(driver, self.tau_norm, self.mass_kg)
+            ramp_torques(driver, tau, duration_s=self.torque_ramp_s)
             log.notes["grasp_settled"] = wait_settled(driver, max_s=self.grasp_max_s)
             log.notes["palm_contact_after_grasp"] = driver.palm_contact()
         with log.phase(driver, "table_down"):

@@ -1,0 +1,124 @@
+"""``scalegrasp sweep``: parameter sweeps on the simulated hand (CSV + figure).
+
+* ``sweep torque-map``: success map over normalised torques (Fig. 2.15, 2.16);
+* ``sweep spcm``: DAM-by-SPCM lift map over k_theta x delta_theta_p (Fig. 4.9);
+* ``sweep objects``: DAM / GGS over shapes, sizes and surfaces (Fig. 5.1, 5.5).
+
+Cells run in worker processes through :func:`scalegrasp.batch.run_tasks` (``--workers``, default
+the number of CPUs) with a progress bar; the CSV is the same whatever the number of workers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+from collections.abc import Callable
+from typing import Any
+
+from scalegrasp.errors import ScalegraspError
+
+NAME = "sweep"
+HELP = "parameter sweeps on the simulated hand: torque-map | spcm | objects -> CSV + figure"
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--workers", type=int, default=None,
+                   help="worker processes (default: number of CPUs)")
+    p.add_argument("--max-sim-s", type=float, default=None,
+                   help="simulated-time limit per cell [s]")
+    p.add_argument("--csv", required=True, help="output CSV (one row per cell)")
+    p.add_argument("--out", required=True, help="output figure (.png)")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    sub = parser.add_subparsers(dest="sweep_kind", metavar="KIND")
+    sub.required = True
+    tm = sub.add_parser("torque-map", help="success map over normalised torques (Fig. 2.15/2.16)",
+                        description="success map over normalised torques (Fig. 2.15/2.16)")
+    tm.add_argument("--shape", default="circle", help="circle | triangle | square | hexagon | ...")
+    tm.add_argument("--h-object-mm", type=float, default=32.0, help="object height H [mm] (32)")
+    tm.add_argument("--mu", type=float, default=0.7, help="friction finger-object (0.7)")
+    tm.add_argument("--mass-kg", type=float, default=0.04, help="object mass [kg] (0.04)")
+    tm.add_argument("--strategy", default="sliding", help="sliding | rolling")
+    tm.add_argument("--grid", type=int, default=12, help="cells per axis (12)")
+    tm.add_argument("--tau-max", type=float, default=6.0, help="largest normalised torque (6)")
+    _common(tm)
+    sp = sub.add_parser("spcm", help="DAM lift map over k_theta x delta_theta_p (Fig. 4.9)",
+                        description="DAM lift map over k_theta x delta_theta_p (Fig. 4.9)")
+    sp.add_argument("--alpha-deg", type=float, default=5.0, help="friction angle [deg] (5)")
+    sp.add_argument("--h-object-mm", type=float, default=20.0, help="cylinder diameter [mm] (20)")
+    sp.add_argument("--mass-kg", type=float, default=0.04, help="object mass [kg] (0.04)")
+    sp.add_argument("--grid", type=int, default=8, help="cells per axis (8)")
+    sp.add_argument("--k-theta", type=float, nargs="+", default=None, metavar="K",
+                    help="explicit k_theta values [N m/rad] (default: log grid 0.01..10)")
+    sp.add_argument("--delta-theta-p", type=float, nargs="+", default=None, metavar="D",
+                    help="explicit delta_theta_p values [deg] (default: 5..65)")
+    _common(sp)
+    ob = sub.add_parser("objects", help="DAM / GGS over shapes, sizes, surfaces (Fig. 5.1/5.5)",
+                        description="DAM / GGS over shapes, sizes, surfaces (Fig. 5.1/5.5)")
+    ob.add_argument("--strategy", required=True, help="dam | ggs")
+    _common(ob)
+
+
+def _map_fn(args: argparse.Namespace) -> Callable[[Callable[[Any], Any], list], list]:
+    from scalegrasp.batch import run_tasks
+
+    workers = (os.cpu_count() or 1) if args.workers is None else args.workers
+    if isinstance(workers, bool) or workers < 1:
+        raise ScalegraspError(f"--workers must be an integer >= 1, got {args.workers!r}")
+
+    def map_fn(fn: Callable[[Any], Any], items: list) -> list:
+        return run_tasks(fn, items, workers=workers, desc=f"sweep {args.sweep_kind}",
+                         progress=not args.no_progress)
+
+    return map_fn
+
+
+def _sim_kw(args: argparse.Namespace) -> dict[str, float]:
+    return {} if args.max_sim_s is None else {"max_sim_s": args.max_sim_s}
+
+
+def run(args: argparse.Namespace) -> int:
+    from robot.sweeps.common import SweepError
+    from scalegrasp.io import write_csv, write_with
+
+    map_fn = _map_fn(args)
+    try:
+        if args.sweep_kind == "torque-map":
+            from robot.sweeps.torque_map import plot_torque_map, torque_map
+
+            frame = torque_map(
+                shape=args.shape, h_object_mm=args.h_object_mm, mu=args.mu, mass_kg=args.mass_kg,
+                strategy=args.strategy, grid=args.grid, tau_max=args.tau_max, map_fn=map_fn,
+                **_sim_kw(args),
+            )
+            title = (f"{args.strategy}, {args.shape} H = {args.h_object_mm:g} mm, "
+                     f"mu = {args.mu:g}")
+            write_csv(args.csv, frame)
+            write_with(args.out, lambda p: plot_torque_map(frame, p, title=title))
+        elif args.sweep_kind == "spcm":
+            from robot.sweeps.spcm import plot_spcm_map, spcm_map
+
+            frame = spcm_map(
+                alpha_deg=args.alpha_deg, h_object_mm=args.h_object_mm, mass_kg=args.mass_kg,
+                k_theta_Nm_per_rad=args.k_theta, delta_theta_p_deg=args.delta_theta_p,
+                grid=args.grid, map_fn=map_fn, **_sim_kw(args),
+            )
+            write_csv(args.csv, frame)
+            write_with(args.out, lambda p: plot_spcm_map(
+                frame, p, alpha_deg=args.alpha_deg, h_object_mm=args.h_object_mm,
+                mass_kg=args.mass_kg))
+        else:
+            try:
+                from robot.sweeps.objects import objects_sweep, plot_objects
+            except ImportError as exc:
+                raise ScalegraspError(
+                    f"`sweep objects` needs robot.sweeps.objects, which is not available ({exc})"
+                ) from exc
+            frame = objects_sweep(args.strategy, map_fn=map_fn, **_sim_kw(args))
+            write_csv(args.csv, frame)
+            write_with(args.out, lambda p: plot_objects(frame, p))
+    except SweepError as exc:
+        raise ScalegraspError(str(exc)) from exc
+    return 0

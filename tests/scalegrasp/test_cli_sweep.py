@@ -1,0 +1,54 @@
+"""``scalegrasp sweep``: subcommands, CSV columns, workers=2 identical to workers=1."""
+
+import pandas as pd
+import pytest
+
+from scalegrasp.cli import build_parser, main
+
+
+def test_subcommands_exist():
+    p = build_parser()
+    for kind in ("torque-map", "spcm"):
+        args = p.parse_args(["sweep", kind, "--csv", "a.csv", "--out", "a.png"])
+        assert args.sweep_kind == kind and args.workers is None
+    args = p.parse_args(["sweep", "objects", "--strategy", "dam", "--csv", "a.csv",
+                         "--out", "a.png", "--workers", "3"])
+    assert args.sweep_kind == "objects" and args.workers == 3
+
+
+def test_bad_arguments_are_user_errors(tmp_path, capsys):
+    code = main(["sweep", "torque-map", "--strategy", "juggle", "--grid", "1", "--workers", "1",
+                 "--no-progress", "--csv", str(tmp_path / "m.csv"), "--out",
+                 str(tmp_path / "m.png")])
+    assert code == 2 and "juggle" in capsys.readouterr().err
+    code = main(["sweep", "spcm", "--workers", "0", "--csv", str(tmp_path / "s.csv"),
+                 "--out", str(tmp_path / "s.png")])
+    assert code == 2 and "workers" in capsys.readouterr().err
+    assert not (tmp_path / "m.csv").exists()
+
+
+@pytest.mark.parametrize("kind", ["torque-map"])
+def test_workers_do_not_change_the_csv(tmp_path, kind):
+    out = {}
+    for w in (1, 2):
+        csv = tmp_path / f"m{w}.csv"
+        code = main(["sweep", kind, "--mu", "0.7", "--grid", "2", "--tau-max", "4",
+                     "--max-sim-s", "4", "--workers", str(w), "--no-progress",
+                     "--csv", str(csv), "--out", str(tmp_path / f"m{w}.png")])
+        assert code == 0
+        out[w] = csv.read_text()
+        assert (tmp_path / f"m{w}.png").stat().st_size > 1000
+    assert out[1] == out[2]
+    frame = pd.read_csv(tmp_path / "m1.csv")
+    assert {"tau1_norm", "tau2_norm", "success", "outcome", "I_a", "I_b"} <= set(frame.columns)
+    assert len(frame) == 4
+
+
+def test_spcm_cli_writes_the_columns(tmp_path):
+    csv = tmp_path / "s.csv"
+    code = main(["sweep", "spcm", "--k-theta", "0.01", "--delta-theta-p", "10",
+                 "--max-sim-s", "3", "--workers", "1", "--no-progress", "--csv", str(csv),
+                 "--out", str(tmp_path / "s.png")])
+    assert code == 0
+    frame = pd.read_csv(csv)
+    assert {"k_theta_Nm_per_rad", "delta_theta_p_deg", "lifted", "success"} <= set(frame.columns)
