@@ -5,9 +5,15 @@ bar on stderr and turns an unexpected exception in one task into a :class:`TaskE
 so one bad trial never loses the results of the others.
 
 Parallelism goes through the :class:`concurrent.futures.Executor` interface: ``workers > 1``
-creates a local process pool, and any other executor (for instance a Dask ``distributed.Client(...)
-.get_executor()``) can be passed as ``executor=``. Tasks must therefore be picklable: module-level
-functions, or ``functools.partial`` of them, over picklable items.
+creates a local process pool, and any other executor (for instance the Dask one of
+:func:`scalegrasp.cluster.executor_for`) can be passed as ``executor=``. Tasks must therefore be
+picklable: module-level functions, or ``functools.partial`` of them, over picklable items.
+
+Every item is submitted exactly once and its entry in the result list is filled exactly once: with
+its value, with a :class:`TaskError` when the task raised, or when its worker died (a broken local
+pool; on Dask, a ``KilledWorker`` after the scheduler's own retries on other workers). A task that a
+cluster re-ran after a worker died counts once; tasks must therefore tolerate being run again
+(``analyze`` rewrites a trial's folder atomically).
 """
 
 from __future__ import annotations
@@ -116,22 +122,47 @@ def run_tasks(
     return results
 
 
+def _worker_died(i: int, exc: BaseException) -> TaskError | None:
+    """The :class:`TaskError` of a task whose worker process died, or None for any other error."""
+    if isinstance(exc, BrokenProcessPool):
+        return TaskError(i, type(exc).__name__,
+                         f"a worker process died while running this task ({exc})")
+    if type(exc).__name__ == "KilledWorker":  # distributed.scheduler.KilledWorker (no import)
+        return TaskError(i, "KilledWorker",
+                         f"the Dask workers running this task died (after the scheduler's "
+                         f"retries on other workers); see the worker logs ({exc})")
+    return None
+
+
 def _collect(executor: Executor, fn: Callable[[Any], Any], items: list[Any],
              results: list[Any], bar: Any) -> None:
     futures: dict[Future[Any], int] = {}
-    for i, item in enumerate(items):
-        try:
-            futures[executor.submit(fn, item)] = i
-        except BrokenProcessPool as exc:
-            results[i] = _error(i, exc)
-            bar.update(1)
-    for fut in as_completed(futures):
-        i = futures[fut]
-        try:
-            results[i] = fut.result()
-        except BrokenProcessPool as exc:
-            results[i] = TaskError(i, type(exc).__name__,
-                                   f"a worker process died while running this task ({exc})")
-        except Exception as exc:  # noqa: BLE001 - the task's own failure
-            results[i] = _error(i, exc)
+    filled = [False] * len(items)
+
+    def fill(i: int, value: Any) -> None:
+        if filled[i]:  # pragma: no cover - would be a bug in the executor
+            raise RuntimeError(f"task {i} completed twice")
+        filled[i] = True
+        results[i] = value
         bar.update(1)
+
+    try:
+        for i, item in enumerate(items):
+            try:
+                futures[executor.submit(fn, item)] = i
+            except BrokenProcessPool as exc:
+                fill(i, _error(i, exc))
+        for fut in as_completed(futures):
+            i = futures[fut]
+            try:
+                value = fut.result()
+            except Exception as exc:  # noqa: BLE001 - the task's own failure or a dead worker
+                value = _worker_died(i, exc) or _error(i, exc)
+            fill(i, value)
+    except BaseException:
+        for fut in futures:
+            fut.cancel()
+        raise
+    missing = [i for i, ok in enumerate(filled) if not ok]
+    if missing:  # pragma: no cover - as_completed yields every future
+        raise RuntimeError(f"tasks {missing} never completed")

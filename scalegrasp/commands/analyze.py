@@ -15,6 +15,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from scalegrasp.cluster import add_scheduler_argument
+
 if TYPE_CHECKING:
     from humanobs.manifest import TrialSpec
     from humanobs.pipeline import AnalyzeOptions
@@ -30,6 +32,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="output folder (DIR/trials.csv and DIR/<trial_id>/)")
     parser.add_argument("--workers", type=int, default=1, metavar="N",
                         help="worker processes (default 1)")
+    add_scheduler_argument(parser)
     parser.add_argument("--resume", action="store_true",
                         help="skip trials whose inputs and outputs are unchanged since the last "
                              "run")
@@ -91,7 +94,8 @@ def trials_columns(rows: list[dict[str, Any]]) -> list[str]:
 
 
 def analyze_manifest(manifest: Path, out_dir: Path, options: AnalyzeOptions, *, workers: int = 1,
-                     resume: bool = False, progress: bool = True) -> AnalyzeSummary:
+                     resume: bool = False, progress: bool = True,
+                     scheduler: str | None = None) -> AnalyzeSummary:
     """Analyse every trial of ``manifest`` into ``out_dir`` and write ``out_dir/trials.csv``.
 
     Args:
@@ -101,13 +105,17 @@ def analyze_manifest(manifest: Path, out_dir: Path, options: AnalyzeOptions, *, 
         workers: Worker processes.
         resume: Reuse the results of unchanged trials.
         progress: Show a progress bar on stderr.
+        scheduler: Dask scheduler address (``tcp://HOST:PORT``) to run the trials on instead of
+            local processes; the manifest, videos and ``out_dir`` must be at the same paths on
+            every worker.
 
     Returns:
         The summary (rows in manifest order).
 
     Raises:
         ManifestError: The manifest is missing or lacks required columns.
-        ScalegraspError: ``out_dir`` is not a folder or ``workers`` < 1.
+        ScalegraspError: ``out_dir`` is not a folder, ``workers`` < 1, or the scheduler cannot
+            be used (unreachable, ``distributed`` missing, workers not sharing the paths).
     """
     import pandas as pd
 
@@ -115,6 +123,7 @@ def analyze_manifest(manifest: Path, out_dir: Path, options: AnalyzeOptions, *, 
     from humanobs.manifest import TrialRowError, TrialSpec, read_manifest
     from humanobs.pipeline import error_row, failed_row
     from scalegrasp.batch import TaskError, run_tasks
+    from scalegrasp.cluster import executor_for
     from scalegrasp.errors import ScalegraspError
 
     entries = read_manifest(manifest)
@@ -124,7 +133,9 @@ def analyze_manifest(manifest: Path, out_dir: Path, options: AnalyzeOptions, *, 
     specs = [e for e in entries if isinstance(e, TrialSpec)]
     task = functools.partial(_analyze_task, out_dir=out_dir.absolute(), options=options,
                              resume=resume)
-    results = run_tasks(task, specs, workers=workers, desc="analyze", progress=progress)
+    with executor_for(scheduler, workers=workers, shared_paths=(manifest, out_dir)) as executor:
+        results = run_tasks(task, specs, workers=workers, desc="analyze", progress=progress,
+                            executor=executor)
     by_id: dict[int, Any] = {id(s): r for s, r in zip(specs, results, strict=True)}
     rows: list[dict[str, Any]] = []
     n_resumed = 0
@@ -176,7 +187,8 @@ def run(args: argparse.Namespace) -> int:
     if args.workers < 1:
         raise ScalegraspError(f"--workers must be >= 1, got {args.workers}")
     summary = analyze_manifest(args.manifest, args.out, options_from_args(args),
-                               workers=args.workers, resume=args.resume)
+                               workers=args.workers, resume=args.resume,
+                               scheduler=args.scheduler)
     report_errors(summary.rows)
     print(summary.line())
     return 0
