@@ -15,6 +15,7 @@ import os
 from collections.abc import Callable
 from typing import Any
 
+from scalegrasp.cluster import add_scheduler_argument
 from scalegrasp.errors import ScalegraspError
 
 NAME = "sweep"
@@ -29,6 +30,7 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--csv", required=True, help="output CSV (one row per cell)")
     p.add_argument("--out", required=True, help="output figure (.png)")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    add_scheduler_argument(p)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -61,7 +63,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     _common(ob)
 
 
-def _map_fn(args: argparse.Namespace) -> Callable[[Callable[[Any], Any], list], list]:
+def _map_fn(
+    args: argparse.Namespace, executor: Any = None
+) -> Callable[[Callable[[Any], Any], list], list]:
     from scalegrasp.batch import run_tasks
 
     workers = (os.cpu_count() or 1) if args.workers is None else args.workers
@@ -70,7 +74,7 @@ def _map_fn(args: argparse.Namespace) -> Callable[[Callable[[Any], Any], list], 
 
     def map_fn(fn: Callable[[Any], Any], items: list) -> list:
         return run_tasks(fn, items, workers=workers, desc=f"sweep {args.sweep_kind}",
-                         progress=not args.no_progress)
+                         progress=not args.no_progress, executor=executor)
 
     return map_fn
 
@@ -80,10 +84,16 @@ def _sim_kw(args: argparse.Namespace) -> dict[str, float]:
 
 
 def run(args: argparse.Namespace) -> int:
+    from scalegrasp.cluster import executor_for
+
+    with executor_for(args.scheduler) as executor:
+        return _run(args, _map_fn(args, executor))
+
+
+def _run(args: argparse.Namespace, map_fn: Callable[[Callable[[Any], Any], list], list]) -> int:
     from robot.sweeps.common import SweepError
     from scalegrasp.io import write_csv, write_with
 
-    map_fn = _map_fn(args)
     try:
         if args.sweep_kind == "torque-map":
             from robot.sweeps.torque_map import plot_torque_map, torque_map

@@ -243,3 +243,17 @@ def test_worker_dying_every_time_becomes_an_error_row_for_that_item(address, tmp
         if i != victim:  # a task sharing the dying worker may be reported too, never lost
             assert r == 10 * i or (isinstance(r, TaskError) and r.exc_type == "KilledWorker"
                                    and r.index == i)
+
+
+def test_sweep_on_the_cluster_matches_a_local_run(address, tmp_path):
+    """`sweep spcm --scheduler` gives the same CSV as the local pool."""
+    from scalegrasp.cli import main
+
+    args = ["sweep", "spcm", "--grid", "2", "--max-sim-s", "1.0", "--no-progress"]
+    local = tmp_path / "local.csv"
+    remote = tmp_path / "remote.csv"
+    assert main([*args, "--workers", "1", "--csv", str(local),
+                 "--out", str(tmp_path / "l.png")]) == 0
+    assert main([*args, "--scheduler", address, "--csv", str(remote),
+                 "--out", str(tmp_path / "r.png")]) == 0
+    assert local.read_bytes() == remote.read_bytes()
