@@ -34,6 +34,7 @@ from robot.strategies.ggs_executor import StrategyKit, run_ggs
 from robot.strategies.initial_adjustment import AdjustmentMotion
 from robot.success import ContactTrace, judge
 from transfer.ggs import GGS_STRATEGIES, ggs_plan
+from transfer.observed import ObservedStrategy
 from transfer.plan import Plan
 
 MODES: tuple[str, ...] = ("auto", "ggs", "flow")
@@ -125,7 +126,11 @@ def replay(
         z_home, t_home = driver.hand_z_mm(), driver.table_z_mm()
         done = False
         if opt.mode in ("auto", "ggs") and first is not None and first.name in GGS_STRATEGIES:
-            g = ggs_plan(plan.column, plan.hand, dither=plan.dither, d_robot=plan.d_robot)
+            observed = (
+                ObservedStrategy.from_dict(plan.observed) if plan.observed is not None else None
+            )
+            g = ggs_plan(plan.column, plan.hand, dither=plan.dither, d_robot=plan.d_robot,
+                         observed=observed)
             res = run_ggs(driver, g, kit, _vision, h_object_mm=plan.column.h_object_mm,
                           options=ex_opt)
             attempts += res.attempts

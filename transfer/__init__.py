@@ -34,6 +34,7 @@ from transfer.ggs import DitherParams, GGSPlan, ggs_plan
 from transfer.guideline import GuidelineGroup, guideline_group
 from transfer.hand import Finger, Hand
 from transfer.liftmap import LiftMap, lift_cell, lift_map
+from transfer.observed import ObservedStrategy
 from transfer.plan import Plan, make_plan
 from transfer.presets import load_hand
 from transfer.spcm import SPCMState, StartPosture, spcm_state, start_posture
@@ -53,6 +54,7 @@ from transfer.success import (
 from transfer.sufficient import SufficientResult, sufficient_condition
 
 __all__ = [
+    "ObservedStrategy",
     "StartPosture",
     "SPCMState",
     "start_posture",

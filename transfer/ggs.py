@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -22,6 +23,9 @@ from transfer import geometry as geo
 from transfer.column import Column
 from transfer.exceptions import InvalidParameter, Unreachable
 from transfer.hand import Hand
+
+if TYPE_CHECKING:
+    from transfer.observed import ObservedStrategy
 
 GGS_STRATEGIES: tuple[str, ...] = ("direct", "dam", "dam_rotating")
 
@@ -91,6 +95,7 @@ def ggs_plan(
     *,
     dither: DitherParams | None = None,
     d_robot: float | None = None,
+    observed: ObservedStrategy | None = None,
 ) -> GGSPlan:
     """Choose the GGS branch (Fig. 5.2) for ``column``.
 
@@ -100,28 +105,40 @@ def ggs_plan(
         dither: Dither parameters (default :class:`DitherParams`).
         d_robot: Override the size (e.g. the palm-sensor estimate pi H / L_r); default the true
             L_o / L_r, as from vision in Sec. 5.2.
+        observed: A strategy from human observation: its ``direct_min_d`` replaces the 1.0
+            boundary, and its ``adjustment_shapes`` add the initial adjustment for those shapes
+            when the section has a resting face to tilt about. None: the thesis GGS.
     """
     dither = DitherParams() if dither is None else dither
     d = geo.d_robot(column.circumference_mm, hand.l_r_mm) if d_robot is None else float(d_robot)
     if not (math.isfinite(d) and d > 0):
         raise InvalidParameter(f"`d_robot` must be positive, got {d_robot!r}")
     adjust = geo.needs_initial_adjustment(column.section)
-    if d > 1.0:
+    observed_adjust = (
+        observed is not None and not adjust and observed.uses_adjustment(column.shape)
+        and geo.adjustment_tilt_deg(column.section, hand.d_tip_mm) is not None
+    )
+    adjust = adjust or observed_adjust
+    a_bound = 1.0 if observed is None else float(observed.direct_min_d)
+    a_txt = "1.0" if a_bound == 1.0 else f"{a_bound:.3f} (observed)"
+    if d > a_bound:
         return GGSPlan(
             "direct",
             ("lower_until_palm_contact", "constant_torque"),
             d,
             adjust,
             dither,
-            f"d_robot = {d:.3f} > 1.0: direct grasp (Fig. 5.2)",
+            f"d_robot = {d:.3f} > {a_txt}: direct grasp (Fig. 5.2)",
         )
     phases = ["approach"]
     if adjust:
         phases.append("initial_adjustment")
     phases += ["spcm", "constant_torque"]
     beta = geo.section_beta_angles_deg(column.section)
-    why = f"d_robot = {d:.3f} <= 1.0: DAM (SPCM)"
-    if adjust:
+    why = f"d_robot = {d:.3f} <= {a_txt}: DAM (SPCM)"
+    if observed_adjust:
+        why += f"; initial adjustment first (observed in humans for {column.shape})"
+    elif adjust:
         why += (
             f"; beta = ({beta[0]:.0f}, {beta[1]:.0f}) deg, group (c): initial adjustment first "
             "(Fig. 5.3)"
@@ -208,15 +225,24 @@ class AdjustmentParams:
 
 
 def adjustment_params(
-    column: Column, hand: Hand, /, *, gap_factor: float = 1.2
+    column: Column, hand: Hand, /, *, gap_factor: float = 1.2, force: bool = False
 ) -> AdjustmentParams | None:
     """Initial adjustment parameters for beta-group-(c) sections; None when not needed.
+
+    Args:
+        column: The object.
+        hand: The hand.
+        gap_factor: Gap to open, in fingertip diameters.
+        force: Compute them for any section with a resting face (an initial adjustment observed
+            in humans for that shape), not only for beta group (c); a circle still gives None.
 
     Raises:
         Unreachable: the gap needs a tilt beyond the toppling angle (resting face too short).
     """
     sec = column.section
-    if not geo.needs_initial_adjustment(sec):
+    if not geo.needs_initial_adjustment(sec) and not (
+        force and geo.bottom_face_length_mm(sec) > 0.0
+    ):
         return None
     b = geo.bottom_face_length_mm(sec)
     gap = gap_factor * hand.d_tip_mm
@@ -267,8 +293,13 @@ def choose_spcm(
     margin: float = 0.1,
     theta_p_start_deg: float = 15.0,
     ramp_rate_deg_per_s: float = 20.0,
+    delta_theta_p_deg: float | None = None,
 ) -> SPCMParams | None:
     """Pick the most interior point of the lift region of a k_theta-delta_theta_p map.
+
+    With ``delta_theta_p_deg`` (an observed ramp amplitude, which must be a value of
+    ``delta_grid_deg``) only k_theta is chosen: the most interior point of the region on that
+    column of the map; None when the column holds no lifting cell.
 
     The region is the sufficient one (guaranteed lift, eq. 4.17) when it is not empty, else the CSM
     one. Distances are measured on the grid with both axes normalised to [0, 1] (cells outside the
@@ -284,6 +315,7 @@ def choose_spcm(
         margin: Required clearance [-].
         theta_p_start_deg: Ramp start [deg].
         ramp_rate_deg_per_s: Ramp speed [deg/s].
+        delta_theta_p_deg: Fixed delta_theta_p [deg] (None: chosen from the map).
     """
     from scipy import ndimage
 
@@ -301,15 +333,24 @@ def choose_spcm(
                     ("ramp_rate_deg_per_s", ramp_rate_deg_per_s)):
         if not math.isfinite(v) or (name == "ramp_rate_deg_per_s" and v <= 0):
             raise InvalidParameter(f"`{name}` must be finite (rate positive), got {v!r}")
-    region, name = (suff, "sufficient") if suff.any() else (cs, "csm")
-    if not region.any():
+    col = slice(None)
+    if delta_theta_p_deg is not None:
+        hit = np.flatnonzero(np.isclose(dg, float(delta_theta_p_deg), rtol=0.0, atol=1e-9))
+        if hit.size != 1:
+            raise InvalidParameter(f"`delta_theta_p_deg` = {delta_theta_p_deg!r} is not a value "
+                                   f"of the delta_theta_p grid {dg.tolist()}")
+        col = slice(int(hit[0]), int(hit[0]) + 1)
+    region, name = (suff, "sufficient") if suff[:, col].any() else (cs, "csm")
+    if not region[:, col].any():
         return None
     padded = np.pad(region, 1, constant_values=False)
     dist = ndimage.distance_transform_edt(
         padded, sampling=(1.0 / (len(k) - 1), 1.0 / (len(dg) - 1))
     )[1:-1, 1:-1]
     dist = np.where(region, dist, -1.0)
-    i, j = np.unravel_index(int(np.argmax(dist)), dist.shape)
+    restricted = np.full_like(dist, -2.0)
+    restricted[:, col] = dist[:, col]
+    i, j = np.unravel_index(int(np.argmax(restricted)), dist.shape)
     k_sel = float(k[i])
     return SPCMParams(
         k_theta_Nm_per_rad=k_sel,

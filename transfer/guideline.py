@@ -30,10 +30,15 @@ draws every shape in both panels of Fig. 2.11 without saying which angle decides
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from transfer import geometry as geo
 from transfer.column import Column
+from transfer.exceptions import InvalidParameter
 from transfer.hand import Hand
+
+if TYPE_CHECKING:
+    from transfer.observed import ObservedStrategy
 
 SIZE_GROUPS: tuple[str, ...] = ("A", "B1", "B2", "C1", "C2")
 SHAPE_GROUPS: tuple[str, ...] = ("D1", "D2")
@@ -63,9 +68,14 @@ _WITH_ROTATION = {
 }
 
 
-def size_group(d_robot: float, d_tip_boundary: float, friction_small: bool, /) -> str:
-    """A, B1, B2, C1 or C2 from the normalised size and the friction class (Fig. 2.11)."""
-    if d_robot >= 1.0:
+def size_group(
+    d_robot: float, d_tip_boundary: float, friction_small: bool, /, *, direct_min_d: float = 1.0
+) -> str:
+    """A, B1, B2, C1 or C2 from the normalised size and the friction class (Fig. 2.11).
+
+    ``direct_min_d`` is the group-A boundary (1.0 in the thesis; an observed one replaces it).
+    """
+    if d_robot >= direct_min_d:
         return "A"
     if d_robot >= d_tip_boundary:
         return "B1" if friction_small else "B2"
@@ -154,15 +164,52 @@ class GuidelineGroup:
         return cls(**kw)  # type: ignore[arg-type]
 
 
-def guideline_group(column: Column, hand: Hand, /) -> GuidelineGroup:
-    """The guide-line-map group of ``column`` for ``hand`` (Fig. 2.11, Table 2.1)."""
+def _boundaries(hand: Hand, observed: ObservedStrategy | None) -> tuple[float, float]:
+    """(group-C boundary, group-A boundary) [-]: the thesis ones, or the observed strategy's."""
+    if observed is None:
+        return geo.d_tip_boundary(hand), 1.0
+    b, a = observed.c_boundary_d(hand), float(observed.direct_min_d)
+    if not b < a:
+        raise InvalidParameter(
+            f"observed strategy: the group-C boundary {b:.3f} ({observed.regrasp_boundary}) is not "
+            f"below the direct-grasp boundary direct_min_d = {a:.3f} for hand {hand.name!r}"
+        )
+    return b, a
+
+
+def _fmt_a(a: float) -> str:
+    return "1.0" if a == 1.0 else f"{a:.3f}"
+
+
+def guideline_group(
+    column: Column, hand: Hand, /, *, observed: ObservedStrategy | None = None
+) -> GuidelineGroup:
+    """The guide-line-map group of ``column`` for ``hand`` (Fig. 2.11, Table 2.1).
+
+    Args:
+        column: The object.
+        hand: The hand.
+        observed: A strategy derived from human observation
+            (:class:`transfer.observed.ObservedStrategy`): its group-A boundary, group-C boundary,
+            friction split and initial-adjustment shapes replace the thesis ones. None: the thesis
+            map. ``d_tip_boundary`` of the result is the group-C boundary actually used.
+
+    Raises:
+        InvalidParameter: the observed group-C boundary is not below its group-A boundary.
+    """
     sec = column.section
     d = geo.d_robot(column.circumference_mm, hand.l_r_mm)
-    b = geo.d_tip_boundary(hand)
+    b, a_bound = _boundaries(hand, observed)
     theta = geo.theta_btm_deg(sec, hand.d_tip_mm)
     beta = geo.section_beta_angles_deg(sec)
     bgroup = geo.beta_group(beta)
     shape = "D2" if bgroup == "c" else "D1"
+    observed_adjust = (
+        observed is not None and shape == "D1" and observed.uses_adjustment(column.shape)
+        and geo.theta_btm_after_adjustment_deg(sec, hand.d_tip_mm) is not None
+    )
+    if observed_adjust:
+        shape = "D2"
     small_size = geo.d_robot(column.circumference_mm, hand.l_r_mm) < b
     if shape == "D1" and small_size:
         decisive: float | None = geo.theta_btm_inserted_deg(sec, hand.d_tip_mm)
@@ -181,22 +228,30 @@ def guideline_group(column: Column, hand: Hand, /) -> GuidelineGroup:
             )
         )
     small = decisive is not None and column.alpha_deg < decisive
-    size = size_group(d, b, small)
+    split = observed is None or observed.friction_split
+    size = size_group(d, b, small if split else True, direct_min_d=a_bound)
     strategy = group_strategy(size, shape)
+    b_name = ("pi D_tip / L_r" if observed is None or observed.regrasp_boundary == "robot_tip"
+              else "observed regrasp_max_d")
+    a_txt = _fmt_a(a_bound)
     if size == "A":
-        why_size = f"d_robot = {d:.3f} >= 1.0"
+        why_size = f"d_robot = {d:.3f} >= {a_txt}"
     elif size.startswith("B"):
-        why_size = f"pi D_tip / L_r = {b:.3f} <= d_robot = {d:.3f} < 1.0"
+        why_size = f"{b_name} = {b:.3f} <= d_robot = {d:.3f} < {a_txt}"
     else:
-        why_size = f"d_robot = {d:.3f} < pi D_tip / L_r = {b:.3f}"
+        why_size = f"d_robot = {d:.3f} < {b_name} = {b:.3f}"
     why_fric = (
         f"alpha = {column.alpha_deg:.1f} deg {'<' if small else '>='} theta ({why_theta}): "
         f"{'small' if small else 'large'} friction"
     )
+    if not split:
+        why_fric += " (observed strategy: no friction split, easier strategy first)"
     why_shape = (
         f"beta = ({beta[0]:.0f}, {beta[1]:.0f}) deg, group ({bgroup}): "
         f"{'initial adjustment (rotating) motion needed' if shape == 'D2' else 'no rotation'}"
     )
+    if observed_adjust:
+        why_shape += f" (initial adjustment observed in humans for {column.shape})"
     reason = f"{size}/{shape}: {why_size}; {why_fric}; {why_shape} -> {strategy}"
     return GuidelineGroup(
         size_group=size,
@@ -218,24 +273,32 @@ MAP_SHAPES: tuple[str, ...] = ("triangle", "rectangle", "hexagon", "circle")
 """Rows of Fig. 2.11 (bottom to top)."""
 
 
-def map_regions(hand: Hand, /, *, d_max: float = 3.0) -> list[dict[str, object]]:
+def map_regions(
+    hand: Hand, /, *, d_max: float = 3.0, observed: ObservedStrategy | None = None
+) -> list[dict[str, object]]:
     """The regions of both panels of Fig. 2.11 as table rows.
 
     Each row: panel ("small friction" / "large friction"), shape, shape_group, size_group, label,
     strategy, d_robot_min, d_robot_max. The shape group comes from the shape's beta group (it does
-    not depend on the size); the size boundaries are ``pi D_tip / L_r`` and 1.0.
+    not depend on the size); the size boundaries are ``pi D_tip / L_r`` and 1.0, or those of
+    ``observed`` (its shapes with an observed initial adjustment are D2, its friction split).
     """
     from transfer.column import section_from_height
 
-    b = geo.d_tip_boundary(hand)
+    b, a_bound = _boundaries(hand, observed)
+    split = observed is None or observed.friction_split
     rows: list[dict[str, object]] = []
     for small, panel in ((True, "small friction (alpha < theta_btm)"),
                          (False, "large friction (theta_btm <= alpha)")):
         for shape in MAP_SHAPES:
             sec = section_from_height(shape, 20.0)
             sgroup = "D2" if geo.beta_group(geo.section_beta_angles_deg(sec)) == "c" else "D1"
-            for lo, hi, d_probe in ((0.0, b, b / 2), (b, 1.0, (b + 1) / 2), (1.0, d_max, 1.5)):
-                size = size_group(d_probe, b, small)
+            if (observed is not None and observed.uses_adjustment(shape)
+                    and geo.theta_btm_after_adjustment_deg(sec, hand.d_tip_mm) is not None):
+                sgroup = "D2"
+            for lo, hi, d_probe in ((0.0, b, b / 2), (b, a_bound, (b + a_bound) / 2),
+                                    (a_bound, d_max, a_bound + 0.5)):
+                size = size_group(d_probe, b, small or not split, direct_min_d=a_bound)
                 rows.append(
                     {
                         "panel": panel,

@@ -14,7 +14,7 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -37,6 +37,9 @@ from transfer.guideline import GuidelineGroup, guideline_group
 from transfer.hand import Hand
 from transfer.presets import hand_from_dict, hand_to_dict
 from transfer.success import can_envelop
+
+if TYPE_CHECKING:
+    from transfer.observed import ObservedStrategy
 
 PLAN_VERSION = 1
 K_THETA_GRID_NM_PER_RAD = tuple(float(v) for v in np.geomspace(0.01, 10.0, 31))
@@ -78,7 +81,11 @@ _FLOW_PHASES: dict[str, tuple[str, ...]] = {
 
 @dataclass(frozen=True)
 class Plan:
-    """Everything a robot needs to grasp ``column`` with ``hand``."""
+    """Everything a robot needs to grasp ``column`` with ``hand``.
+
+    ``observed`` is the :meth:`transfer.observed.ObservedStrategy.to_dict` of the strategy the plan
+    was made with (None: the thesis defaults; then it is left out of the JSON).
+    """
 
     column: Column
     hand: Hand
@@ -93,13 +100,14 @@ class Plan:
     envelope_check: dict[str, Any] = field(default_factory=dict)
     notes: tuple[str, ...] = ()
     version: int = PLAN_VERSION
+    observed: dict[str, Any] | None = None
 
     @property
     def strategy_names(self) -> tuple[str, ...]:
         return tuple(s.name for s in self.strategies)
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        out = {
             "version": self.version,
             "column": column_to_dict(self.column),
             "hand": hand_to_dict(self.hand),
@@ -114,6 +122,9 @@ class Plan:
             "envelope_check": self.envelope_check,
             "notes": list(self.notes),
         }
+        if self.observed is not None:
+            out["observed"] = self.observed
+        return out
 
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), indent=2)
@@ -145,6 +156,7 @@ class Plan:
             envelope_check=dict(d.get("envelope_check", {})),
             notes=tuple(d.get("notes", ())),
             version=int(d["version"]),
+            observed=None if d.get("observed") is None else dict(d["observed"]),
         )
 
     @classmethod
@@ -222,6 +234,7 @@ def make_plan(
     ramp_rate_deg_per_s: float = 20.0,
     approach: ApproachParams | None = None,
     dither: DitherParams | None = None,
+    observed: ObservedStrategy | None = None,
 ) -> Plan:
     """Plan the grasp of ``column`` with ``hand``.
 
@@ -238,6 +251,15 @@ def make_plan(
         ramp_rate_deg_per_s: Ramp speed of the position-controlled joints [deg/s].
         approach: Approach parameters (default :class:`ApproachParams`).
         dither: Dither parameters (default :class:`transfer.ggs.DitherParams`).
+        observed: A strategy derived from human observation
+            (:class:`transfer.observed.ObservedStrategy`). Its guide-line boundaries, friction
+            split and initial-adjustment shapes go to :func:`transfer.guideline.guideline_group`
+            and :func:`transfer.ggs.ggs_plan`; its ``theta_p_start_deg`` replaces
+            ``theta_p_start_deg``; its ramp duration (with its amplitude) replaces
+            ``ramp_rate_deg_per_s``; its ``delta_theta_p_deg`` is added to the map's
+            delta_theta_p axis and k_theta is chosen on that column of the lift map (when that
+            column has no lifting cell, the map's own choice is kept, with a note). None: the
+            thesis defaults (identical to earlier versions).
 
     Raises:
         Unreachable: the object does not fit between the open fingertips, or the closed fingers
@@ -259,9 +281,17 @@ def make_plan(
             f"closing the fingers round the object held at the palm does not satisfy eq. 2.1 "
             f"(I_a = {env.I_a:.2f}, I_b = {env.I_b:.2f}, L_gap = {env.L_gap_mm:.1f} mm)"
         )
-    group = guideline_group(column, hand)
+    group = guideline_group(column, hand, observed=observed)
     dither = DitherParams() if dither is None else dither
-    ggs = ggs_plan(column, hand, dither=dither)
+    ggs = ggs_plan(column, hand, dither=dither, observed=observed)
+    delta_obs = None
+    if observed is not None:
+        theta_p_start_deg = observed.theta_p_start_deg
+        ramp_rate_deg_per_s = observed.ramp_rate_deg_per_s(ramp_rate_deg_per_s)
+        delta_obs = observed.delta_theta_p_deg
+        if delta_obs is not None:
+            delta_theta_p_grid_deg = tuple(sorted({*map(float, delta_theta_p_grid_deg),
+                                                   float(delta_obs)}))
     strategies = [PlannedStrategy(ggs.strategy, "ggs", None, ggs.phases, ggs.reason)]
     strategies += [s for s in flow_fallbacks(column, hand, group) if s.name != ggs.strategy]
     spcm = None
@@ -270,9 +300,23 @@ def make_plan(
         d_grid = np.asarray(delta_theta_p_grid_deg, dtype=float)
         region = _lift_region(column, hand, k_grid, d_grid, notes)
         if region is not None:
-            spcm = choose_spcm(region[0], region[1], k_grid, d_grid, hand, margin=margin,
-                               theta_p_start_deg=theta_p_start_deg,
-                               ramp_rate_deg_per_s=ramp_rate_deg_per_s)
+            spcm = None
+            if delta_obs is not None:
+                spcm = choose_spcm(region[0], region[1], k_grid, d_grid, hand, margin=margin,
+                                   theta_p_start_deg=theta_p_start_deg,
+                                   ramp_rate_deg_per_s=ramp_rate_deg_per_s,
+                                   delta_theta_p_deg=delta_obs)
+                if spcm is None:
+                    notes.append(f"the observed delta_theta_p = {delta_obs:.1f} deg does not lift "
+                                 f"this object for any k_theta of the map: the map's own "
+                                 f"choice is used")
+                else:
+                    notes.append(f"SPCM delta_theta_p = {delta_obs:.1f} deg from observation; "
+                                 f"k_theta from the lift map at it")
+            if spcm is None:
+                spcm = choose_spcm(region[0], region[1], k_grid, d_grid, hand, margin=margin,
+                                   theta_p_start_deg=theta_p_start_deg,
+                                   ramp_rate_deg_per_s=ramp_rate_deg_per_s)
             if spcm is None:
                 notes.append("the lift map has no lifting region on the grid: DAM is skipped")
                 strategies = strategies[1:]
@@ -280,7 +324,7 @@ def make_plan(
                 notes.append(f"the lift region is thinner than the margin {margin}: "
                              f"chose its most interior point ({spcm.clearance:.3f})")
     try:
-        adjustment = adjustment_params(column, hand)
+        adjustment = adjustment_params(column, hand, force=ggs.needs_initial_adjustment)
     except Unreachable as exc:
         adjustment = None
         notes.append(f"no initial adjustment parameters: {exc}")
@@ -298,4 +342,5 @@ def make_plan(
         envelope_check={"success": ok, "I_a": env.I_a, "I_b": env.I_b,
                         "L_gap_mm": env.L_gap_mm, "drop_mm": env.details.get("drop_mm")},
         notes=tuple(notes),
+        observed=None if observed is None else observed.to_dict(),
     )

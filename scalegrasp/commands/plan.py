@@ -22,6 +22,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="hand preset TOML (default: the dissertation's hand)")
     parser.add_argument("--margin", type=float, default=0.1,
                         help="SPCM margin inside the lift region, fraction of the map (0.1)")
+    parser.add_argument("--strategy", type=Path, default=None,
+                        help="strategy JSON from `scalegrasp transfer`: its observed boundaries, "
+                        "SPCM ramp and initial-adjustment shapes replace the thesis defaults")
     parser.add_argument("--out", required=True, type=Path, help="output plan JSON")
 
 
@@ -35,10 +38,15 @@ def run(args: argparse.Namespace) -> int:
     from transfer.plan import make_plan
     from transfer.presets import load_hand
 
+    observed = None
+    if args.strategy is not None:
+        from scalegrasp.derive import read_strategy
+
+        observed = read_strategy(args.strategy)
     hand = Hand.thesis() if args.hand is None else load_hand(args.hand)
     section = section_from_height(args.shape, args.h_object_mm)
     column = Column.from_mu(section, args.mu, mass_kg=args.mass_kg, length_mm=args.length_mm)
-    plan = make_plan(column, hand, margin=args.margin)
+    plan = make_plan(column, hand, margin=args.margin, observed=observed)
     write_text(args.out, plan.to_json() + "\n")
     logging.getLogger(__name__).info(
         "plan: %s -> %s", plan.guideline.label, json.dumps(plan.strategy_names)

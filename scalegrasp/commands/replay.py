@@ -1,5 +1,10 @@
 """``scalegrasp replay``: execute a grasp plan (``scalegrasp plan ... --out plan.json``) on the
-simulated hand through the GGS / flow-diagram executors and write a result JSON."""
+simulated hand through the GGS / flow-diagram executors and write a result JSON.
+
+With ``--strategy strategy.json`` (``scalegrasp transfer``) the plan's object is re-planned for the
+plan's hand with that observed strategy (:func:`transfer.plan.make_plan` ``observed=``), keeping
+the plan's torque, approach and dither parameters; the re-planned plan is what runs, and the
+result records ``strategy`` (the file) and ``replanned_strategies``."""
 
 from __future__ import annotations
 
@@ -18,6 +23,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="simulated-time limit [s] (60)")
     parser.add_argument("--tau-norm", type=float, nargs="+", default=None, metavar="T",
                         help="override the plan's normalised torques tau_j/(m_B g l_j)")
+    parser.add_argument("--strategy", default=None,
+                        help="strategy JSON from `scalegrasp transfer`: re-plan the plan's object "
+                        "with it before running")
     parser.add_argument("--video", default=None, help="write a headless video (.mp4) of the run")
     parser.add_argument("--out", required=True, help="result .json file")
 
@@ -31,6 +39,13 @@ def run(args: argparse.Namespace) -> int:
     from scalegrasp.io import write_json
 
     plan = load_plan(args.plan)
+    if args.strategy:
+        from scalegrasp.derive import read_strategy
+        from transfer.plan import make_plan
+
+        observed = read_strategy(args.strategy)
+        plan = make_plan(plan.column, plan.hand, torque_norm=plan.torque.normalized,
+                         approach=plan.approach, dither=plan.dither, observed=observed)
     options = ReplayOptions(
         max_sim_s=args.max_sim_s,
         mode=args.mode,
@@ -38,5 +53,8 @@ def run(args: argparse.Namespace) -> int:
     )
     result = replay(plan, options=options, video_path=args.video)
     result["plan"] = str(args.plan)
+    if args.strategy:
+        result["strategy_file"] = str(args.strategy)
+        result["replanned_strategies"] = list(plan.strategy_names)
     write_json(args.out, result)
     return 0
