@@ -40,6 +40,8 @@ _LAZY = {
     "STRATEGY_NAMES": "robot.strategies.registry",
     "judge": "robot.success",
     "RollingGrasp": "robot.strategies.rolling",
+    "MasterSlave": "robot.strategies.master_slave",
+    "JointTrajectory": "robot.strategies.master_slave",
     "torque_map": "robot.sweeps.torque_map",
     "spcm_map": "robot.sweeps.spcm",
     "objects_sweep": "robot.sweeps.objects",

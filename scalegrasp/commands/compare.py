@@ -1,0 +1,83 @@
+"""``scalegrasp compare``: master-slave replay of the human trials vs strategy transfer, on the
+same objects at the same normalised size (d_robot = d_h), on the simulated hand.
+
+Writes ``CMP_DIR/comparison.csv`` (one row per run), ``CMP_DIR/summary.csv`` (success rate per
+object class and method) and ``CMP_DIR/comparison.png`` (grouped bars), and prints the summary.
+See :mod:`scalegrasp.compare`.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+NAME = "compare"
+HELP = ("master-slave replay of the recorded trials vs strategy transfer on the simulated hand "
+        "-> comparison.csv, summary.csv, comparison.png")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("results", type=Path, help="output folder of `scalegrasp analyze`")
+    parser.add_argument("--out", required=True, type=Path, help="output folder CMP_DIR")
+    parser.add_argument("--workers", type=int, default=1, help="worker processes (1)")
+    parser.add_argument("--max-trials-per-class", type=int, default=None, metavar="K",
+                        help="at most K trials per object class (default: all)")
+    parser.add_argument("--hand", type=Path, default=None,
+                        help="hand preset TOML (default: the dissertation's hand)")
+    parser.add_argument("--max-sim-s", type=float, default=30.0,
+                        help="simulated-time limit per run [s] (30)")
+    parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+
+def format_summary(summary: pd.DataFrame, /) -> str:
+    """The summary table as text: one line per object class, the methods side by side, then the
+    totals."""
+    from scalegrasp.compare import CLASS_COLUMNS, METHODS
+
+    if summary.empty:
+        return "(no runs)"
+    head = f"{'shape':<10} {'surface':<7} {'L_o mm':>7} {'d_h':>5}"
+    lines = [head + "".join(f"  {m:>20}" for m in METHODS)]
+    for key, g in summary.groupby(list(CLASS_COLUMNS), sort=False):
+        shape, surface, circ = key
+        line = f"{shape:<10} {surface:<7} {circ:>7g} {g['d_h_mean'].iloc[0]:>5.2f}"
+        for method in METHODS:
+            r = g[g["method"] == method]
+            n = int(r["n"].iloc[0]) if len(r) else 0
+            cell = f"{int(r['n_success'].iloc[0])}/{n} ({r['success_rate'].iloc[0]:.0%})" if n \
+                else "-"
+            line += f"  {cell:>20}"
+        lines.append(line)
+    tot = summary.groupby("method", sort=False)[["n", "n_success", "n_error"]].sum()
+    parts = []
+    for method in METHODS:
+        if method in tot.index:
+            n, k, e = (int(tot.loc[method, c]) for c in ("n", "n_success", "n_error"))
+            parts.append(f"{method} {k}/{n} ({k / n:.0%})" if n else f"{method} -")
+            parts[-1] += f", {e} error" if e else ""
+    lines.append("total: " + "; ".join(parts))
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    from scalegrasp.compare import CompareOptions, compare
+    from scalegrasp.errors import ScalegraspError
+    from transfer import Hand
+    from transfer.presets import load_hand
+
+    if isinstance(args.workers, bool) or args.workers < 1:
+        raise ScalegraspError(f"--workers must be an integer >= 1, got {args.workers!r}")
+    hand = Hand.thesis() if args.hand is None else load_hand(args.hand)
+    res = compare(args.results, args.out, hand=hand, workers=args.workers,
+                  max_trials_per_class=args.max_trials_per_class,
+                  options=CompareOptions(max_sim_s=args.max_sim_s),
+                  progress=not args.no_progress)
+    print(format_summary(res.summary))
+    runs = res.comparison
+    print(f"compare: {len(runs)} runs in {res.wall_s:.1f} s (mean {runs['wall_s'].mean():.2f} s "
+          f"per run); outputs in {args.out}")
+    return 0
