@@ -78,6 +78,7 @@ def round_blobs(
     min_fill: float = 0.6,
     max_aspect: float = 1.6,
     isolated: bool = True,
+    near_px: tuple[float, float] | None = None,
 ) -> Blobs:
     """Colour-agnostic multi-scale search for round dots: :func:`contrast_signal` at each scale.
 
@@ -94,6 +95,10 @@ def round_blobs(
         isolated: Keep only blobs whose surrounding ring is quiet (90th percentile below 40 % of
             the blob's contrast): rejects corners and line junctions, but also dots right at the
             edge of a small convex face.
+        near_px: Only the blob nearest to this point ``(x, y)`` is wanted: stop after a scale
+            once a blob found so far is so close to it that no later scale can add a nearer one
+            (a later blob that near lies within the de-duplication distance of the found one).
+            The nearest blob is then the same as with all scales.
 
     Returns:
         The blobs (``core`` = mean contrast in the inner disk).
@@ -139,6 +144,12 @@ def round_blobs(
                 keep &= (d2 > (0.5 * scale + 1.0) ** 2).all(axis=1)
         found.append(Blobs(*(getattr(blobs, f)[keep] for f in
                              ("x_px", "y_px", "mass", "core", "area_px"))))
+        if near_px is not None and k + 1 < len(radii_px) and len(found[-1]):
+            d_min = min(float(np.hypot(b.x_px - near_px[0], b.y_px - near_px[1]).min())
+                        for b in found if len(b))
+            # a later blob b nearer than d_min to the point is < 2 d_min from the found one
+            if 2.0 * d_min < 0.5 * radii_px[k + 1] + 1.0:
+                break
     if not found:
         z = np.zeros(0)
         return Blobs(z, z, z, z, z)

@@ -163,28 +163,32 @@ class Components:
 
 
 def components(mask: np.ndarray, /) -> Components:
-    """Label an ``(h, w)`` bool/uint8 mask (8-connectivity) and measure its components."""
+    """Label an ``(h, w)`` bool/uint8 mask (8-connectivity) and measure its components.
+
+    Components come in label order (raster order of their first pixel).
+    """
     mask8 = np.ascontiguousarray(mask.view(np.uint8) if mask.dtype == np.bool_ else mask)
     points = cv2.findNonZero(mask8)
     if points is None:
         z = np.zeros(0, np.int64)
         return Components(z, z, z, z, z, z.astype(float), z.astype(float))
     _, labels = cv2.connectedComponents(mask8, connectivity=8, ltype=cv2.CV_32S)
-    points = points.reshape(-1, 2).astype(np.int64)
-    xs, ys = points[:, 0], points[:, 1]
-    lab = labels[ys, xs]
+    points = points.reshape(-1, 2)
+    lab = labels[points[:, 1], points[:, 0]]
+    # points are in raster order; a stable sort by label groups each component's pixels
     order = np.argsort(lab, kind="stable")
-    lab, xs, ys = lab[order], xs[order], ys[order]
-    starts = np.flatnonzero(np.r_[True, lab[1:] != lab[:-1]])
-    area = np.diff(np.r_[starts, lab.size])
+    xs, ys = points[order, 0], points[order, 1]
+    area = np.bincount(lab)[1:]
+    starts = np.zeros(area.size, np.int64)
+    np.cumsum(area[:-1], out=starts[1:])
     return Components(
         area_px=area,
-        x0=np.minimum.reduceat(xs, starts),
-        y0=np.minimum.reduceat(ys, starts),
-        x1=np.maximum.reduceat(xs, starts),
-        y1=np.maximum.reduceat(ys, starts),
-        cx=np.add.reduceat(xs, starts) / area,
-        cy=np.add.reduceat(ys, starts) / area,
+        x0=np.minimum.reduceat(xs, starts).astype(np.int64),
+        y0=ys[starts].astype(np.int64),
+        x1=np.maximum.reduceat(xs, starts).astype(np.int64),
+        y1=ys[starts + area - 1].astype(np.int64),
+        cx=np.add.reduceat(xs, starts, dtype=np.int64) / area,
+        cy=np.add.reduceat(ys, starts, dtype=np.int64) / area,
     )
 
 

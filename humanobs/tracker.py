@@ -126,6 +126,12 @@ class Tracker:
         self._kernel_half = np.ones((k_half, k_half), np.uint8)
         self._floor = int(min(255, max(1, math.ceil(self.min_contrast))))
         self._layout_cache: tuple[tuple[bytes, ...], tuple] | None = None
+        # Area gates of a candidate (one dot) and of a component searched for dot cores [px^2].
+        r = self.radius
+        self._area_lo = np.maximum(2.0, 0.3 * np.pi * r * r)
+        self._area_hi = 2.0 * np.pi * (r + 1.0) ** 2
+        self._odd_lo = 0.3 * np.pi * r * r
+        self._odd_hi = 12.0 * np.pi * (r + 1.0) ** 2
 
     # ------------------------------------------------------------------ frame 0
     def _gates(self, radius_px: float) -> dict[str, float]:
@@ -157,7 +163,7 @@ class Tracker:
             roi,
             radii_px=scales,
             min_contrast=max(opt.noise_k * math.sqrt(3.0) * self.sigma_img, 30.0),
-            min_fill=opt.min_fill, max_aspect=opt.max_aspect, isolated=False,
+            min_fill=opt.min_fill, max_aspect=opt.max_aspect, isolated=False, near_px=(lx, ly),
         )
         if len(blobs) == 0:
             raise fail("nothing round of marker size stands out")
@@ -287,6 +293,8 @@ class Tracker:
             "colour": colour,
             "rgb": np.zeros((height, width, 3), np.uint8),
             "size": (width, height),
+            "x_end": margin + tw - 1,
+            "y_end": tops + th - 1,
         }
         self._layout_cache = (key, layout)
         return layout
@@ -320,11 +328,9 @@ class Tracker:
         x0, y0, tw, th = x0[tiles], y0[tiles], tw[tiles], th[tiles]
         layout = self._layout(tiles, th, tw)
         tops, rgb = layout["tops"], layout["rgb"]
-        for j in range(tiles.size):
-            t = int(tops[j])
-            rgb[t : t + th[j], margin : margin + tw[j]] = frame[
-                y0[j] : y0[j] + th[j], x0[j] : x0[j] + tw[j]
-            ]
+        for t, ya, xa, hj, wj in zip(tops.tolist(), y0.tolist(), x0.tolist(), th.tolist(),
+                                     tw.tolist(), strict=True):
+            rgb[t : t + hj, margin : margin + wj] = frame[ya : ya + hj, xa : xa + wj]
         dist = colour_distance(rgb, layout["colour"])
         # Background level B: closing at half resolution with neutral gaps; 0 where below floor.
         kernel = self._kernel_half
@@ -348,22 +354,22 @@ class Tracker:
         j = np.searchsorted(tops, comp.y0, side="right") - 1
         owner = tiles[j]
         r = self.radius[owner]
-        gx0 = comp.cx + (x0[j] - margin)
-        gy0 = comp.cy + (y0[j] - tops[j])
+        # offset mosaic -> image of each component's tile
+        ox, oy = x0[j] - margin, y0[j] - tops[j]
+        dx, dy = comp.cx + ox - pred[owner, 0], comp.cy + oy - pred[owner, 1]
+        reach = search[owner] + r + 1.5
         inside = (
-            (comp.x0 > margin) & (comp.x1 < margin + tw[j] - 1)
-            & (comp.y0 > tops[j]) & (comp.y1 < tops[j] + th[j] - 1)
-            & (np.hypot(gx0 - pred[owner, 0], gy0 - pred[owner, 1]) <= search[owner] + r + 1.5)
+            (comp.x0 > margin) & (comp.x1 < layout["x_end"][j])
+            & (comp.y0 > tops[j]) & (comp.y1 < layout["y_end"][j])
+            & (dx * dx + dy * dy <= reach * reach)
         )
-        area_ok = (comp.area_px >= np.maximum(2.0, 0.3 * np.pi * r * r)) & (
-            comp.area_px <= 2.0 * np.pi * (r + 1.0) ** 2
-        )
+        area = comp.area_px
+        area_ok = (area >= self._area_lo[owner]) & (area <= self._area_hi[owner])
         # A component that is too big or not round (two dots touching, or a dot merged with a
         # background that is nearly as close to its colour) is searched for dot cores instead.
         round_ok = comp.round_enough(min_fill=opt.min_fill, max_aspect=opt.max_aspect)
-        odd = inside & ~(area_ok & round_ok) & (comp.area_px >= 0.3 * np.pi * r * r) & (
-            comp.area_px <= 12.0 * np.pi * (r + 1.0) ** 2
-        )
+        keep = inside & area_ok & round_ok
+        odd = inside & ~keep & (area >= self._odd_lo[owner]) & (area <= self._odd_hi[owner])
         split: list[tuple[float, float, float, int]] = []
         for c in np.flatnonzero(odd):
             rc = float(r[c])
@@ -371,7 +377,6 @@ class Tracker:
                 # Mass of a whole dot with this core (the core is ~0.7 of the dot's area).
                 mass_c = float(self.mass[owner[c]]) * area / (0.7 * np.pi * rc * rc)
                 split.append((x, y, mass_c, int(c)))
-        keep = inside & area_ok & round_ok
         if not keep.any() and not split:
             return None
         sel = np.flatnonzero(keep)
@@ -404,16 +409,27 @@ class Tracker:
         if n == 1:
             return np.zeros(1, dtype=np.int64)
         tol = np.maximum(1.5, 0.5 * self.radius[cmark])
-        d2 = ((cxy[:, None, :] - cxy[None, :, :]) ** 2).sum(axis=2)
+        diff = cxy[:, None, :] - cxy[None, :, :]
+        d2 = np.einsum("ijk,ijk->ij", diff, diff)
         close = d2 < np.minimum(tol[:, None], tol[None, :]) ** 2
-        ids = np.arange(n)
-        while True:  # propagate the smallest id through chains of close candidates
-            new = np.where(close, ids[None, :], n).min(axis=1)
-            if np.array_equal(new, ids):
-                break
-            ids = new
-        _, compact = np.unique(ids, return_inverse=True)
-        return compact
+        first, second = np.nonzero(np.triu(close, 1))
+        if first.size == 0:  # every candidate is its own blob
+            return np.arange(n)
+        # union-find over the few close pairs; a group's root is its smallest member
+        parent = list(range(n))
+
+        def root(a: int) -> int:
+            while parent[a] != a:
+                a = parent[a]
+            return a
+
+        for a, b in zip(first.tolist(), second.tolist(), strict=True):
+            ra, rb = root(a), root(b)
+            if ra != rb:
+                parent[max(ra, rb)] = min(ra, rb)
+        ids = np.array([root(a) for a in range(n)])
+        # number the groups in the order of their smallest members
+        return np.cumsum(ids == np.arange(n))[ids] - 1
 
 
 def _assign(
@@ -431,8 +447,19 @@ def _assign(
         return
     sub = cost[rows[:, None], free[None, :]]
     gate = search[rows] ** 2
-    sub = np.where(sub <= gate[:, None], sub, _INFEASIBLE)
-    if not (sub < _INFEASIBLE).any():
+    feasible = sub <= gate[:, None]
+    n_row = feasible.sum(axis=1)
+    if n_row.max() <= 1:
+        # At most one blob within each marker's gate: if no two markers share it, taking it
+        # (cost <= gate) beats leaving the marker unassigned, so that is the optimum.
+        hit = np.flatnonzero(n_row)
+        cols = free[feasible[hit].argmax(axis=1)]
+        if np.unique(cols).size == cols.size:
+            assigned[rows[hit]] = cols
+            taken[cols] = True
+            return
+    sub = np.where(feasible, sub, _INFEASIBLE)
+    if not feasible.any():
         return
     dummy = np.full((rows.size, rows.size), _INFEASIBLE)
     np.fill_diagonal(dummy, gate)

@@ -97,6 +97,20 @@ def natural(ctx: Ctx, state: np.ndarray, ref: np.ndarray | None = None) -> np.nd
     return with_(state, ia=ia, ta=ta)
 
 
+def lowest_joint_mm(ctx: Ctx, state: np.ndarray) -> float:
+    """Height of the lowest finger joint marker (index mcp..dip, thumb mp, ip; not the tips) of
+    the posture ``state`` [mm]."""
+    w = get(state, "wx", "wy")[None]
+    psi = np.array([state[IDX["psi"]]])
+    mcp = w + rotate(ctx.hand.index_mc, psi)
+    ti = ctx.hand.index_ik(mcp, psi, get(state, "ix", "iy")[None], np.array([state[IDX["ia"]]]))
+    cmc, tt = ctx.hand.thumb_ik(w, psi, get(state, "tx", "ty")[None],
+                                np.array([state[IDX["ta"]]]))
+    m = ctx.hand.forward(w, psi, ti, cmc, tt)
+    return float(min(m[k][0, 1] for k in ("index_mcp", "index_pip", "index_dip", "thumb_mp",
+                                          "thumb_ip")))
+
+
 def index_reach(ctx: Ctx, wrist: np.ndarray, psi: float, tip: np.ndarray) -> float:
     """Distance mcp -> tip as a fraction of the index length [-]."""
     return float(np.hypot(*(tip - mcp_of(ctx, wrist, psi))) / sum(ctx.hand.index_links))

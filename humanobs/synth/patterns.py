@@ -31,6 +31,7 @@ from humanobs.synth.moves import (
     contact,
     get,
     index_reach,
+    lowest_joint_mm,
     make_state,
     max_wrist_y,
     natural,
@@ -59,10 +60,14 @@ def _object_relative(ctx: Ctx, start: np.ndarray, c_end: np.ndarray, th_end: flo
                      phi_i: tuple[float, float], phi_t: tuple[float, float],
                      end_angles: tuple[float, float], *, floor: bool = True):
     """Phase fn: object moves to (c_end, th_end) while the tips stay in contact with it at
-    world directions interpolated between ``phi_i`` / ``phi_t``; wrist still."""
+    world directions interpolated between ``phi_i`` / ``phi_t``; wrist still. Where the start
+    tips are not exactly on those contacts (a contact held above the table), the difference
+    fades out over the phase, so the motion stays continuous."""
     c0 = get(start, "cx", "cy")
     th0 = float(start[IDX["th"]])
     a0 = get(start, "ia", "ta")
+    d_i = get(start, "ix", "iy") - contact(ctx, c0, th0, phi_i[0], "index", floor=floor)
+    d_t = get(start, "tx", "ty") - contact(ctx, c0, th0, phi_t[0], "thumb", floor=floor)
 
     def fn(u: np.ndarray) -> np.ndarray:
         p = min_jerk(u)
@@ -75,8 +80,8 @@ def _object_relative(ctx: Ctx, start: np.ndarray, c_end: np.ndarray, th_end: flo
                          floor=floor)
             pt = contact(ctx, c[k], th[k], phi_t[0] + p[k] * (phi_t[1] - phi_t[0]), "thumb",
                          floor=floor)
-            out[k, IDX["ix"]], out[k, IDX["iy"]] = pi
-            out[k, IDX["tx"]], out[k, IDX["ty"]] = pt
+            out[k, IDX["ix"]], out[k, IDX["iy"]] = pi + (1.0 - p[k]) * d_i
+            out[k, IDX["tx"]], out[k, IDX["ty"]] = pt + (1.0 - p[k]) * d_t
         out[:, IDX["ia"]] = a0[0] + p * (end_angles[0] - a0[0])
         out[:, IDX["ta"]] = a0[1] + p * (end_angles[1] - a0[1])
         return out
@@ -146,8 +151,19 @@ def plan_direct(ctx: Ctx, initial_adjustment: bool) -> tuple[Timeline, dict[str,
     p = _Plan(ctx, initial_adjustment)
     c, th = p.center, p.theta
     wrist = p.wrist_above(c, th, ctx.u(3.0, 8.0))
-    phi_i, phi_t = _feasible_side_contacts(ctx, wrist, p.psi, c, th)
+    jitter = ctx.u(0.0, 8.0)
+    phi_i, phi_t = _feasible_side_contacts(ctx, wrist, p.psi, c, th, jitter)
     pi, pt = contact(ctx, c, th, phi_i, "index"), contact(ctx, c, th, phi_t, "thumb")
+    # Small objects in a large hand: closed round the object from just above it, the long fingers
+    # fold so far that a knuckle would go through the table (and out of the picture). Raise the
+    # wrist until every finger joint clears the table, as a real hand does.
+    for _ in range(40):
+        depth = ctx.tip_h - lowest_joint_mm(ctx, p.state(wrist, pi, pt, c, th))
+        if depth <= 0.0:
+            break
+        wrist = wrist + np.array([0.0, depth + 1.0])
+        phi_i, phi_t = _feasible_side_contacts(ctx, wrist, p.psi, c, th, jitter)
+        pi, pt = contact(ctx, c, th, phi_i, "index"), contact(ctx, c, th, phi_t, "thumb")
     out = ctx.u(8.0, 12.0)
     pre = p.state(wrist, contact(ctx, c, th, phi_i, "index", out),
                   contact(ctx, c, th, phi_t, "thumb", out), c, th)
@@ -161,10 +177,10 @@ def plan_direct(ctx: Ctx, initial_adjustment: bool) -> tuple[Timeline, dict[str,
     return tl, p.info
 
 
-def _feasible_side_contacts(ctx: Ctx, wrist: np.ndarray, psi: float, c: np.ndarray, th: float
-                            ) -> tuple[float, float]:
-    """Lowest side contacts (world directions, index left / thumb right) the fingers reach."""
-    jitter = ctx.u(0.0, 8.0)
+def _feasible_side_contacts(ctx: Ctx, wrist: np.ndarray, psi: float, c: np.ndarray, th: float,
+                            jitter: float) -> tuple[float, float]:
+    """Lowest side contacts (world directions, index left / thumb right) the fingers reach, each
+    moved ``jitter`` [deg] up the object."""
     phi_i = phi_t = None
     for beta in np.arange(-10.0, 75.0, 5.0):
         if phi_i is None and index_reach(ctx, wrist, psi,

@@ -115,7 +115,12 @@ def _pairwise_min(xy: np.ndarray) -> np.ndarray:
 
 def _layout(params: TrialParams, motion: Motion, hand: HandModel, section: ColumnSection,
             rng: np.random.Generator) -> tuple[float, int, np.ndarray]:
-    """Scale, table row and offset so that hand and object fit the frame with margins."""
+    """Scale, table row and offset so that hand and object fit the frame with margins.
+
+    Every marker of every frame (drawn hand radius included) fits: left/right margins
+    :data:`_MARGIN_X_PX`, top :data:`_MARGIN_TOP_PX`; anything below the table surface (the
+    planners avoid it) keeps :data:`_MARGIN_X_PX` from the bottom edge, the table moving up.
+    """
     w_px, h_px = params.width_px, params.height_px
     table_row = h_px - 1 - int(round(rng.uniform(0.07, 0.11) * h_px))
     pad = max(max(hand.index_radii), max(hand.thumb_radii), hand.palm_radius)
@@ -125,13 +130,16 @@ def _layout(params: TrialParams, motion: Motion, hand: HandModel, section: Colum
     x_lo = min(float(xy[:, 0].min()) - pad, float(c[:, 0].min()) - r)
     x_hi = max(float(xy[:, 0].max()) + pad, float(c[:, 0].max()) + r)
     y_hi = max(float(xy[:, 1].max()) + pad, float(c[:, 1].max()) + r)
+    y_lo = min(0.0, float(xy[:, 1].min()) - pad)
     if params.mm_per_px is not None:
         mmpp = params.mm_per_px
     else:
-        fit = max((x_hi - x_lo) / (w_px - 2 * _MARGIN_X_PX), y_hi / (table_row - _MARGIN_TOP_PX))
+        fit = max((x_hi - x_lo) / (w_px - 2 * _MARGIN_X_PX), y_hi / (table_row - _MARGIN_TOP_PX),
+                  (y_hi - y_lo) / (h_px - 1 - _MARGIN_TOP_PX - _MARGIN_X_PX))
         mmpp = float(np.ceil(max(0.25, fit * rng.uniform(1.0, 1.12)) * 1e5) / 1e5)
         if mmpp > 0.65:
             log.info("scene needs %.3f mm/px to fit %dx%d px", mmpp, w_px, h_px)
+    table_row = min(table_row, int(np.floor(h_px - 1 - _MARGIN_X_PX + y_lo / mmpp)))
     lo = _MARGIN_X_PX * mmpp - x_lo
     hi = (w_px - 1 - _MARGIN_X_PX) * mmpp - x_hi
     x_off = rng.uniform(lo, hi) if hi > lo else 0.5 * (lo + hi)

@@ -413,6 +413,42 @@ def test_frame0_separation_and_marker_spacing(study_plans):
         assert (xy[..., 1] > r).all() and (xy[..., 1] < plan.table_row).all(), tid
 
 
+def _assert_inside_frame(plan, label: str, k_radii: float = 3.0) -> None:
+    """Every visible truth marker, every frame: >= k_radii marker radii from each image edge and
+    above the table's top edge."""
+    p = plan.params
+    r = plan.appearance.marker_radius_px
+    xy = plan.xy_px[plan.visible]
+    gap = np.minimum.reduce([xy[:, 0], p.width_px - 1 - xy[:, 0], xy[:, 1],
+                             p.height_px - 1 - xy[:, 1]])
+    assert gap.min() >= k_radii * r, (label, float(gap.min()), r)
+    assert (xy[:, 1] < plan.table_row).all(), label
+
+
+def test_markers_stay_inside_the_frame_over_many_studies(study_plans):
+    # the issue's studies (seeds 0 and 5, 6 trials) and more drawn trials of the study design
+    plans = list(study_plans)
+    for seed in (0, 5, 7, 11):
+        plans += [(f"{seed}/{tid}", plan_trial(p)) for tid, p in plan_study(12, seed=seed)]
+    for tid, plan in plans:
+        _assert_inside_frame(plan, tid)
+
+
+@pytest.mark.parametrize("pattern", PATTERNS)
+def test_markers_stay_inside_the_frame_at_extreme_sizes_and_spans(pattern):
+    # The study's smallest and largest objects with its smallest and largest hands, every
+    # cross-section (also combinations the study never pairs with the pattern, e.g. a direct
+    # grasp of a small object, where the folded fingers used to reach through the table).
+    shapes = ("circle",) if pattern == "dam" else ("circle", "hexagon", "rectangle", "triangle")
+    for shape in shapes:
+        for circ in (52.5, 385.0):
+            for span in (150.0, 199.0):
+                for ia in (False, True) if shape == "triangle" else (False,):
+                    p = _small(pattern, shape=shape, circumference_mm=circ, hand_span_mm=span,
+                               initial_adjustment=ia, fps=15.0, seed=int(circ + span))
+                    _assert_inside_frame(plan_trial(p), f"{shape} {circ} {span} {ia}")
+
+
 def test_noise_levels_render_the_requested_sigma():
     for sigma in (0.0, 4.0):
         p = _small("direct", circumference_mm=230.0, noise_sigma=sigma, blur_sigma_px=0.0,
