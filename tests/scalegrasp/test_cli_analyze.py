@@ -1,4 +1,4 @@
-"""`scalegrasp analyze`, `map`, `plot-trial`, `demo` and the batch executor.
+"""`scalegrasp analyze`, `map`, `plot-trial` and the batch executor (the demo: test_demo_report.py).
 
 The end-to-end tests share one tiny synthetic set (tests/conftest.py) analysed once per session.
 """
@@ -6,7 +6,6 @@ The end-to-end tests share one tiny synthetic set (tests/conftest.py) analysed o
 from __future__ import annotations
 
 import math
-import os
 import re
 import shutil
 from concurrent.futures import ThreadPoolExecutor
@@ -292,20 +291,6 @@ def test_plot_trial_command(tiny_analysis, tmp_path, capsys):
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 20_000
     assert main(["plot-trial", str(tiny_analysis / "nope"), "--out", str(out)]) == 2
     assert "not a trial folder" in capsys.readouterr().err
-
-
-def test_demo_runs_end_to_end(tmp_path, capsys):
-    out = tmp_path / "demo"
-    assert main(["demo", "--out", str(out), "--trials", "3", "--workers", "1"]) == 0
-    printed = capsys.readouterr().out
-    assert "demo: done" in printed and str(out / "index.html") in printed
-    index = (out / "index.html").read_text()
-    for name in ("map.png", "map.csv", "trial.png", "analysis/trials.csv", "data/manifest.csv"):
-        assert f'"{name}"' in index and (out / name).is_file(), name
-    trials = pd.read_csv(out / "analysis" / "trials.csv")
-    assert len(trials) == 3
-    assert not [p for p in out.rglob("*") if ".tmp" in p.name]
-    assert os.path.getsize(out / "map.png") > 10_000
 
 
 def test_labeled_video_and_resume_with_it(tiny_synth, tmp_path, capsys):
