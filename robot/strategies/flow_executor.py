@@ -257,7 +257,12 @@ def run_attempt(driver: HandDriver, strategy: Strategy, name: str, judge: Judge,
     """Run one strategy; judge it; classify a failure from sensors."""
     log = PhaseLog()
     t0 = driver.time_s()
-    strategy.run(driver, log)
+    try:
+        strategy.run(driver, log)
+    except InvalidCommand as exc:
+        # The strategy cannot continue on this object (e.g. an IK target out of reach): that is a
+        # failed attempt, judged from the state the hand is in, not a crash of the executor.
+        log.notes["aborted"] = str(exc)
     ok = bool(judge(driver))
     outcome = Outcome.SUCCESS if ok else classify_failure(driver, q_empty, tol_deg)
     return Attempt(name, outcome.value, ok, t0, driver.time_s(), tuple(log.records),
@@ -291,7 +296,20 @@ def run_flow(
     opt = options or ExecutorOptions()
     log = PhaseLog()
     z_home, t_home = driver.hand_z_mm(), driver.table_z_mm()
-    h = measure_height(driver, log) if h_object_mm is None else float(h_object_mm)
+    try:
+        h = measure_height(driver, log) if h_object_mm is None else float(h_object_mm)
+    except InvalidCommand as exc:  # nothing under the palm: the object is not where it was
+        h = float("nan")
+        log_note = str(exc)
+    else:
+        log_note = ""
+    if not (math.isfinite(h) and h > 0):
+        # The object is gone from under the hand (e.g. pushed away by a failed attempt): the flow
+        # diagram cannot start without a height, so this is a failure, not a crash.
+        note = log_note or f"measured object height {h:.3g} mm is not positive"
+        return ExecutionResult(False, (), ({"strategy": None, "reason": note},),
+                               {"h_object_mm": None, "w_f_mm": None, "w_t_mm": None},
+                               tuple(log.records))
     q_empty = None
     if opt.tau_grasp_Nm is not None:
         q_empty = calibrate_empty(driver, np.asarray(opt.tau_grasp_Nm, dtype=float), log)

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from robot.driver import HandDriver
+from robot.exceptions import InvalidCommand
 from robot.mujoco_hand import MujocoHand
 from robot.strategies.approach import ApproachParams
 from robot.strategies.base import PhaseLog, Strategy
@@ -79,3 +80,37 @@ def test_high_friction_sliding_fails_is_put_back_and_the_flow_switches_to_rollin
     # the object was put back on the table and the hand went home
     assert object_pose(d).z_mm == pytest.approx(16.0, abs=1.0)
     assert np.isfinite(d.hand_z_mm())
+
+
+class _StillDriver:
+    """Just enough of a HandDriver for run_attempt: a hand that never touches anything."""
+
+    def __init__(self):
+        self.t = 0.0
+
+    def time_s(self):
+        return self.t
+
+    def palm_contact(self):
+        return False
+
+    def joint_angles_rad(self):
+        return np.zeros((3, 3))
+
+
+class _UnreachableStrategy:
+    name = "direct"
+
+    def run(self, driver, log):
+        driver.t += 1.0
+        raise InvalidCommand("fingertip target (a=40.9, d=82.9) mm is out of reach")
+
+
+def test_a_strategy_that_cannot_continue_is_a_failed_attempt_not_a_crash():
+    from robot.strategies.flow_executor import run_attempt
+
+    attempt = run_attempt(_StillDriver(), _UnreachableStrategy(), "direct", lambda d: False,
+                          None, 8.0)
+    assert not attempt.success
+    assert attempt.outcome == "on_table"
+    assert "out of reach" in attempt.notes["aborted"]
