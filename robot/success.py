@@ -3,8 +3,16 @@
 A run succeeds when, at the end (after the table slider has been lowered):
 
 * the object is held: it touches the hand and not the table (``gt_*`` contact sensors), and
-* the enveloping-grasp condition of eq. 2.1-2.3 holds (:func:`transfer.success.success_indices`,
-  with p_B and the encoder angles).
+* the enveloping-grasp condition holds (:func:`envelope_verdict`): eq. 2.1-2.3
+  (:func:`transfer.success.success_indices`, with p_B and the encoder angles) with the per-shape
+  thresholds of :func:`transfer.success.default_thresholds` (Sec. 2.3.1: a cylinder touching all
+  links and the palm gives I_a = 0, polygons need larger thresholds), and every finger reaching
+  below p_B (the check :func:`transfer.success.can_envelop` makes: a hand resting on top of an
+  object satisfies eq. 2.1 but holds nothing), and every finger touching the object with at least
+  two of its links. The last check rejects scoop / hook holds, where one finger presses on the
+  object with its distal link only while its links 1 and 2 stand 8-10 mm off (I_a about 0.5):
+  eq. 2.1 alone cannot separate them from a firm constant-torque envelope whose middle links stand
+  off (I_a 0.4 for a 32 mm cylinder, 0.7 for a 16 mm one), so no I_ae can.
 
 Outcome classes of the final state:
 
@@ -23,9 +31,19 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from robot.exceptions import InvalidCommand
 from robot.mujoco_hand import MujocoHand
+from transfer.column import Column
 from transfer.exceptions import TransferError
-from transfer.success import HandPosture, ObjectPose, success_indices
+from transfer.geometry import segment_section_distance
+from transfer.hand import Hand
+from transfer.success import (
+    HandPosture,
+    ObjectPose,
+    default_thresholds,
+    finger_points,
+    success_indices,
+)
 
 OUTCOMES: tuple[str, ...] = ("enveloped", "fingertip", "dropped", "on_table")
 
@@ -79,6 +97,99 @@ class ContactTrace:
             if run >= 3:
                 return self.time_s[k - 2]
         return None
+
+
+@dataclass(frozen=True)
+class EnvelopeVerdict:
+    """The enveloping-grasp condition of one state (see :func:`envelope_verdict`).
+
+    Attributes:
+        enveloped: Eq. 2.1 with the shape's thresholds and every fingertip below p_B.
+        I_a, I_b, L_gap_mm: Eq. 2.2, 2.3 and the fingertip gap [mm].
+        reason: Why the condition fails ('' when it holds).
+        details: :func:`transfer.success.success_indices` details plus ``fingers_below_pB``.
+    """
+
+    enveloped: bool
+    I_a: float
+    I_b: float
+    L_gap_mm: float
+    reason: str
+    details: dict[str, Any] = field(default_factory=dict)
+
+
+def link_gaps_mm(
+    posture: HandPosture, pose: ObjectPose, column: Column, hand: Hand, /
+) -> list[list[float]]:
+    """Surface gap between every link (capsule of diameter D_tip) and the object's section, per
+    finger [mm] (0 where they overlap)."""
+    gaps = []
+    for q in finger_points(hand, posture):
+        d = segment_section_distance(q[:-1], q[1:], column.section, pose) - hand.r_tip_mm
+        gaps.append([max(float(v), 0.0) for v in d])
+    return gaps
+
+
+def envelope_verdict(
+    posture: HandPosture,
+    pose: ObjectPose,
+    column: Column,
+    hand: Hand,
+    /,
+    *,
+    thresholds: tuple[float, float] | None = None,
+    min_links_in_contact: int = 2,
+    contact_tol_mm: float = 1.5,
+) -> EnvelopeVerdict:
+    """Whether the hand in ``posture`` envelops the object at ``pose`` (pure geometry).
+
+    Eq. 2.1 with the shape's thresholds, and the object enclosed by the links: every finger
+    reaches below p_B and touches the object (surface gap <= ``contact_tol_mm``) with at least
+    ``min_links_in_contact`` of its links (all of them for a finger with fewer links).
+
+    Args:
+        posture: Encoder angles [rad] and palm height [mm] (world frame).
+        pose: p_B (x, z) [mm] in the same frame, rotation [deg].
+        column: The object (its shape selects the thresholds).
+        hand: The hand.
+        thresholds: (I_ae, I_be); default :func:`transfer.success.default_thresholds`.
+        min_links_in_contact: Links of every finger that must touch the object [-].
+        contact_tol_mm: Largest link-object surface gap counted as contact [mm] (soft contacts,
+            encoder resolution).
+    """
+    if not (isinstance(min_links_in_contact, int) and min_links_in_contact >= 0):
+        raise InvalidCommand(
+            f"`min_links_in_contact` must be an integer >= 0, got {min_links_in_contact!r}"
+        )
+    if not (math.isfinite(contact_tol_mm) and contact_tol_mm >= 0):
+        raise InvalidCommand(f"`contact_tol_mm` must be >= 0 [mm], got {contact_tol_mm!r}")
+    i_ae, i_be = default_thresholds(column.shape) if thresholds is None else thresholds
+    si = success_indices(posture, pose, column, hand, i_ae=i_ae, i_be=i_be)
+    details = dict(si.details)
+    below = [bool(float(q[:, 1].min()) < pose.z_mm) for q in finger_points(hand, posture)]
+    gaps = link_gaps_mm(posture, pose, column, hand)
+    touching = [sum(g <= contact_tol_mm for g in fg) for fg in gaps]
+    details["fingers_below_pB"] = all(below)
+    details["link_gaps_mm"] = gaps
+    details["links_in_contact"] = touching
+    h = column.h_object_mm
+    reasons = []
+    if not si.I_a <= i_ae:
+        reasons.append(f"I_a = {si.I_a:.2f} > I_ae = {i_ae:.2f}")
+    if not si.I_b <= i_be:
+        reasons.append(f"I_b = {si.I_b:.2f} > I_be = {i_be:.2f}")
+    if not si.L_gap_mm < h:
+        reasons.append(f"L_gap = {si.L_gap_mm:.1f} mm >= H = {h:.1f} mm")
+    above = [i for i, b in enumerate(below) if not b]
+    if above:
+        reasons.append(f"finger(s) {above} do not reach below p_B")
+    loose = [i for i, (n, fg) in enumerate(zip(touching, gaps, strict=True))
+             if n < min(min_links_in_contact, len(fg))]
+    if loose:
+        reasons.append(f"finger(s) {loose} touch the object with fewer than "
+                       f"{min_links_in_contact} links")
+    ok = bool(si.success and not above and not loose)
+    return EnvelopeVerdict(ok, si.I_a, si.I_b, si.L_gap_mm, "; ".join(reasons), details)
 
 
 @dataclass(frozen=True)
@@ -149,8 +260,9 @@ def judge(driver: MujocoHand, trace: ContactTrace | None = None, /) -> Judgement
     held = on_hand and not on_table
     finite = pose is not None and bool(np.all(np.isfinite(q[~np.isnan(q)])))
     if finite and pose is not None:
-        si = success_indices(posture, pose, driver.column, hand)
-        i_a, i_b, gap, env, details = si.I_a, si.I_b, si.L_gap_mm, si.success, dict(si.details)
+        v = envelope_verdict(posture, pose, driver.column, hand)
+        i_a, i_b, gap, env = v.I_a, v.I_b, v.L_gap_mm, v.enveloped
+        details = {**v.details, "reason": v.reason}
     else:
         i_a = i_b = gap = math.nan
         env, details = False, {}

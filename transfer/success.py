@@ -56,6 +56,35 @@ I_BE_DEFAULT = 1.6
 I_AE_WORST_DEFAULT = 2.5
 I_BE_WORST_DEFAULT = 2.5
 
+#: Tolerance added to the ideal envelopes' largest I_a. The link-by-link closing of
+#: :func:`envelop_posture` makes every link touch; constant torque control closes all joints at
+#: once, so the distal link curls in before the middle one arrives and the middle link of a firm
+#: envelope stands off the object: 12 mm (0.38 H) for a 32 mm cylinder, 11 mm (0.69 H) for a
+#: 16 mm one in the simulated hand. 0.75 allows one such link per finger.
+I_A_TOLERANCE = 0.75
+
+#: Per-shape (I_ae, I_be) of eq. 2.1 ("we have to choose the thresholds carefully", Sec. 2.3.1).
+#: I_ae = the largest I_a of the ideal envelopes (:func:`envelop_posture`, H = 8-32 mm, the object
+#: held with its top at the palm or up to 0.3 H lower, rotated by 0-30 deg for the hexagon, 0-45
+#: deg for the square, 0-60 deg for the triangle; L_gap < H) plus :data:`I_A_TOLERANCE`, rounded up
+#: to 0.05: circle 0 -> 0.75, hexagon 0.23 -> 1.0, square 0.61 -> 1.4, triangle 0.52 -> 1.3.
+#: I_be = the largest I_b of the same envelopes, rounded up to 0.05 (a circle 0.3 H below the
+#: palm: 1.6; a vertex towards the palm is farther: hexagon 1.76, square 2.01, triangle 1.93).
+#: tests/robot/test_success_judgement.py recomputes the ideal envelopes against these values.
+ENVELOPE_THRESHOLDS: dict[str, tuple[float, float]] = {
+    "circle": (0.75, 1.6),
+    "hexagon": (1.0, 1.8),
+    "rectangle": (1.4, 2.05),
+    "square": (1.4, 2.05),
+    "triangle": (1.3, 1.95),
+}
+
+
+def default_thresholds(shape: str, /) -> tuple[float, float]:
+    """(I_ae, I_be) for a section shape (:data:`ENVELOPE_THRESHOLDS`); other shapes get the
+    shape-independent defaults (:data:`I_AE_DEFAULT`, :data:`I_BE_DEFAULT`)."""
+    return ENVELOPE_THRESHOLDS.get(shape, (I_AE_DEFAULT, I_BE_DEFAULT))
+
 
 @dataclass(frozen=True)
 class HandPosture:

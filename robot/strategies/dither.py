@@ -26,8 +26,15 @@ import numpy as np
 from robot.driver import CompliantCommand, HandDriver, LockCommand, PositionCommand
 from robot.exceptions import InvalidCommand
 from robot.strategies.approach import ApproachParams, approach
-from robot.strategies.base import PhaseLog, Strategy, check_positive
-from robot.strategies.regrasping import finish_with_torque
+from robot.strategies.base import (
+    PhaseLog,
+    Strategy,
+    check_positive,
+    lower_table,
+    normalised_torques_Nm,
+    ramp_torques,
+    wait_settled,
+)
 from robot.strategies.sliding import ReleaseCheck, check_tau_norm
 from transfer.ggs import DitherParams
 
@@ -258,13 +265,23 @@ def dam_after_contact(
     mass_kg: float,
     grasp_max_s: float,
     release: ReleaseCheck,
+    torque_ramp_s: float = 0.5,
 ) -> SpcmReport:
-    """Phases ``spcm`` (with dither), ``grasp``, ``table_down`` from the current posture."""
+    """Phases ``spcm`` (with dither), ``grasp`` (constant torque reached along a
+    ``torque_ramp_s`` [s] ramp), ``table_down`` from the current posture."""
     with log.phase(driver, "spcm"):
         rep = spcm_phase(driver, ramp, dither=dither)
     log.notes["spcm_ramp_reached"] = rep.reached
     log.notes["jams"] = rep.jams
     log.notes["dither_s"] = rep.dither_s
-    finish_with_torque(driver, log, tau_norm=tau_norm, mass_kg=mass_kg, grasp_max_s=grasp_max_s,
-                       release=release)
+    with log.phase(driver, "grasp"):
+        # Soft start from the torques the SPCM servos were giving (no jolt at the mode switch,
+        # as in robot.strategies.dam).
+        ramp_torques(driver, normalised_torques_Nm(driver, tau_norm, mass_kg),
+                     duration_s=torque_ramp_s)
+        log.notes["grasp_settled"] = wait_settled(driver, max_s=grasp_max_s)
+        log.notes["palm_contact_after_grasp"] = driver.palm_contact()
+    with log.phase(driver, "table_down"):
+        lower_table(driver, drop_mm=release.drop_mm, speed_mm_per_s=release.speed_mm_per_s,
+                    hold_s=release.hold_s)
     return rep

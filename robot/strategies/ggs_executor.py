@@ -37,7 +37,8 @@ class StrategyKit:
 
     Attributes:
         mass_kg: Object mass for the torque normalisation [kg].
-        tau_norm: Normalised torques of the constant-torque phases.
+        tau_norm: Normalised torques of the constant-torque phases (default: the plan's,
+            :func:`transfer.plan.make_plan` ``torque_norm`` = (20, 10, 10)).
         approach: Approach template (``h_object_mm`` is replaced by the estimate at run time).
         ramp: SPCM parameters (DAM).
         dither: Jam recovery of the DAM (``None``: none).
@@ -48,7 +49,7 @@ class StrategyKit:
     """
 
     mass_kg: float = 0.04
-    tau_norm: tuple[float, ...] = (2.0, 1.5)
+    tau_norm: tuple[float, ...] = (20.0, 10.0, 10.0)
     approach: ApproachParams = ApproachParams(h_object_mm=30.0)
     ramp: SpcmRamp = SpcmRamp()
     dither: DitherParams | None = DitherParams()

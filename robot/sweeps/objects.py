@@ -25,6 +25,47 @@ DEFAULT_D_OBJ: tuple[float, ...] = (0.8, 1.2, 1.6, 2.4, 3.2)
 MapFn = Callable[[Callable[[dict[str, Any]], dict[str, Any]], list], list]
 
 
+def cell_strategy(column: Any, hand: Any, strategy: str, /) -> tuple[str, Any, dict[str, Any]]:
+    """The strategy a cell runs, with the parameters :func:`transfer.plan.make_plan` chooses for
+    ``column``: SPCM k_theta / delta_theta_p / ramp rate from the lift map, the constant-torque
+    commands, the dither. ``strategy`` ``dam`` runs the DAM alone (no initial adjustment, no
+    dither; Fig. 5.1), ``ggs`` the plan's GGS branch (Fig. 5.5).
+
+    Returns:
+        (chosen strategy name, the runnable strategy, plan values for the frame row).
+
+    Raises:
+        transfer.exceptions.Unreachable: the plan finds that the hand cannot envelop the object.
+    """
+    from robot.strategies.approach import ApproachParams
+    from robot.strategies.dam import DamGrasp
+    from robot.strategies.dither import SpcmRamp
+    from robot.strategies.ggs_executor import StrategyKit
+    from transfer.plan import make_plan
+
+    plan = make_plan(column, hand)
+    tau_norm = tuple(float(v) for v in plan.torque.normalized)
+    info: dict[str, Any] = {"tau_norm": "/".join(f"{v:g}" for v in tau_norm)}
+    sp = plan.spcm
+    if sp is not None:
+        info.update(k_theta_Nm_per_rad=round(sp.k_theta_Nm_per_rad, 6),
+                    delta_theta_p_deg=sp.delta_theta_p_deg, spcm_region=sp.region)
+    ap = ApproachParams(h_object_mm=column.h_object_mm)
+    if strategy == "dam":
+        if sp is None:
+            return "dam", DamGrasp(ap, tau_norm=tau_norm, mass_kg=column.mass_kg), info
+        return "dam", DamGrasp(ap, k_theta_Nm_per_rad=sp.k_theta_Nm_per_rad,
+                               delta_theta_p_deg=sp.delta_theta_p_deg,
+                               ramp_rate_deg_per_s=sp.ramp_rate_deg_per_s,
+                               tau_norm=tau_norm, mass_kg=column.mass_kg), info
+    chosen = plan.strategies[0].name
+    ramp = SpcmRamp() if sp is None else SpcmRamp(
+        k_theta_Nm_per_rad=sp.k_theta_Nm_per_rad, delta_theta_p_deg=sp.delta_theta_p_deg,
+        ramp_rate_deg_per_s=sp.ramp_rate_deg_per_s)
+    kit = StrategyKit(mass_kg=column.mass_kg, tau_norm=tau_norm, ramp=ramp, dither=plan.dither)
+    return chosen, kit.make(chosen, column.h_object_mm), info
+
+
 def run_object_cell(task: dict[str, Any], /) -> dict[str, Any]:
     """Simulate one cell (plain-data in and out, picklable).
 
@@ -32,14 +73,12 @@ def run_object_cell(task: dict[str, Any], /) -> dict[str, Any]:
         task: ``strategy``, ``shape``, ``surface``, ``mu``, ``d_obj``, ``mass_kg``, ``max_sim_s``.
 
     Returns:
-        The frame row.
+        The frame row (``outcome`` ``unreachable`` when the plan rejects the object).
     """
     from robot.simulate import SimOptions, simulate
-    from robot.strategies.ggs_executor import StrategyKit
-    from robot.strategies.registry import make_strategy
     from transfer.column import Column, section_from_height
+    from transfer.exceptions import Unreachable
     from transfer.geometry import d_robot
-    from transfer.ggs import ggs_plan
     from transfer.hand import Hand
 
     hand = Hand.thesis()
@@ -51,17 +90,17 @@ def run_object_cell(task: dict[str, Any], /) -> dict[str, Any]:
         "mu": column.mu, "d_obj": float(task["d_obj"]), "h_object_mm": h,
         "d_robot": d_robot(column.circumference_mm, hand.l_r_mm), "seed": task.get("seed", 0),
     }
-    if task["strategy"] == "dam":
-        strategy = make_strategy("dam", column)
-        chosen = "dam"
-    else:
-        g = ggs_plan(column, hand)
-        chosen = g.strategy
-        strategy = StrategyKit(mass_kg=column.mass_kg, dither=g.dither).make(chosen, h)
+    try:
+        chosen, strategy, info = cell_strategy(column, hand, task["strategy"])
+    except Unreachable:
+        row.update(chosen="none", success=False, outcome="unreachable", status="ok",
+                   I_a=float("nan"), I_b=float("nan"), lifted_in="", sim_time_s=0.0, wall_s=0.0)
+        return row
     res = simulate(hand, column, strategy, options=SimOptions(max_sim_s=float(task["max_sim_s"])))
     row.update(
         chosen=chosen, success=bool(res.success), outcome=res.outcome, status=res.status,
-        I_a=res.I_a, I_b=res.I_b, sim_time_s=res.sim_time_s, wall_s=res.wall_s,
+        I_a=res.I_a, I_b=res.I_b, lifted_in="+".join(res.lifted_in), sim_time_s=res.sim_time_s,
+        wall_s=res.wall_s, **info,
     )
     return row
 
@@ -83,6 +122,8 @@ def objects_sweep(
     Args:
         strategy: ``dam`` (the DAM alone, Fig. 5.1) or ``ggs`` (Fig. 5.5: direct for d_robot > 1,
             else DAM, with the initial adjustment for triangles and rectangles, dither recovery).
+            Both take their parameters from :func:`transfer.plan.make_plan` for each object
+            (:func:`cell_strategy`).
         shapes: Cross-section shapes (:data:`transfer.column.SHAPES`).
         d_obj: Sizes H_object / D_tip [-].
         surfaces: Keys of :data:`SURFACE_MU`.
@@ -93,7 +134,9 @@ def objects_sweep(
 
     Returns:
         DataFrame, one row per cell: strategy, shape, surface, mu, d_obj, h_object_mm, d_robot,
-        seed, chosen, success, outcome, status, I_a, I_b, sim_time_s, wall_s.
+        seed, chosen, success, outcome, status, I_a, I_b, lifted_in (phases during which the
+        object was off the table, ``+``-joined), sim_time_s, wall_s, and the plan's tau_norm,
+        k_theta_Nm_per_rad, delta_theta_p_deg, spcm_region.
 
     Raises:
         InvalidCommand: unknown strategy / surface / shape, or a non-positive size.
@@ -126,8 +169,9 @@ def objects_sweep(
 
 
 def plot_objects(frame: Any, path: str | Path, /, *, title: str | None = None) -> Path:
-    """Fig. 5.1 / 5.5 style: shape on x, d_obj on y, O = success, x = failure; one panel per
-    surface. Returns the written path."""
+    """Fig. 5.1 / 5.5 style: shape on x, d_obj on y, O = success, x = failure (a red triangle
+    when the DAM itself lifted the object, column ``lifted_in``, but no envelope followed); one
+    panel per surface. Returns the written path."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -150,18 +194,35 @@ def plot_objects(frame: Any, path: str | Path, /, *, title: str | None = None) -
             cell = sub[sub["shape"] == shape]
             ok = cell[cell["success"].astype(bool)]
             bad = cell[~cell["success"].astype(bool)]
+            if "lifted_in" in cell.columns:
+                dam_lift = bad["lifted_in"].fillna("").astype(str).str.contains("spcm")
+            else:
+                dam_lift = bad["d_obj"] != bad["d_obj"]  # all False
+            lift, rest = bad[dam_lift], bad[~dam_lift]
             ax.scatter([k] * len(ok), ok["d_obj"], marker="o", facecolors="none",
-                       edgecolors="k", s=60)
-            ax.scatter([k] * len(bad), bad["d_obj"], marker="x", c="k", s=50)
+                       edgecolors="k", s=60, label="success" if k == 0 else None)
+            ax.scatter([k] * len(lift), lift["d_obj"], marker="^", facecolors="none",
+                       edgecolors="tab:red", s=50,
+                       label="lifted by the DAM, not enveloped" if k == 0 else None)
+            ax.scatter([k] * len(rest), rest["d_obj"], marker="x", c="k", s=50,
+                       label="failure" if k == 0 else None)
         ax.set_xticks(range(len(shapes)), shapes)
         ax.set_xlim(-0.5, len(shapes) - 0.5)
         ax.set_title(f"{surface} (mu = {SURFACE_MU.get(surface, float('nan')):.1f})")
         ax.set_xlabel("shape")
         ax.grid(True, axis="y", alpha=0.3)
     axes[0][0].set_ylabel("d_obj = H_object / D_tip")
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    by_label = dict(zip(labels, handles, strict=True))
+    for ax in axes[0][1:]:
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            by_label.setdefault(lab, h)
+    if by_label:
+        fig.legend(list(by_label.values()), list(by_label.keys()), loc="lower center",
+                   ncol=len(by_label), fontsize=8, frameon=False)
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
     out = Path(path)
     with atomic_path(out) as tmp:
         fig.savefig(tmp, format=out.suffix.lstrip(".") or "png", dpi=120)

@@ -4,27 +4,47 @@ import pytest
 
 from robot.exceptions import InvalidCommand
 from robot.sweeps.objects import SURFACE_MU, objects_sweep, plot_objects
+from transfer.column import Circle, Column
+from transfer.hand import Hand
+from transfer.plan import make_plan
 
 
-def test_dam_grasps_a_circle_but_not_a_triangle_and_the_ggs_fixes_the_rectangle(tmp_path):
+def test_dam_with_plan_parameters_grasps_small_circles_but_never_triangles(tmp_path):
+    """Fig. 5.1's trend on a tiny grid: with the lift map's SPCM parameters the DAM envelops a
+    16 mm cylinder on paper (the fixed k_theta = 0.1 N m/rad did not even lift it), while the
+    triangle is not grasped at either size."""
     calls = []
 
     def serial(fn, tasks):
         calls.append(len(tasks))
         return [fn(t) for t in tasks]
 
-    dam = objects_sweep("dam", shapes=("circle", "triangle"), d_obj=(3.2,),
+    dam = objects_sweep("dam", shapes=("circle", "triangle"), d_obj=(1.6, 3.2),
                         surfaces=("paper",), map_fn=serial)
-    assert calls == [2]
+    assert calls == [4]
     assert list(dam.columns[:4]) == ["strategy", "shape", "surface", "mu"]
-    by = dam.set_index("shape")
-    assert by.loc["circle", "success"] and not by.loc["triangle", "success"]
-    assert by.loc["circle", "d_obj"] == 3.2 and by.loc["circle", "h_object_mm"] == 32.0
-    assert by.loc["circle", "mu"] == pytest.approx(SURFACE_MU["paper"])
-    ggs = objects_sweep("ggs", shapes=("rectangle",), d_obj=(3.2,), surfaces=("paper",))
-    assert ggs.loc[0, "chosen"] == "dam_rotating" and bool(ggs.loc[0, "success"])
+    by = dam.set_index(["shape", "d_obj"])
+    assert by.loc[("circle", 1.6), "success"] and by.loc[("circle", 3.2), "success"]
+    assert not by.loc[("triangle", 1.6), "success"]
+    assert not by.loc[("triangle", 3.2), "success"]
+    assert "spcm" in by.loc[("circle", 1.6), "lifted_in"]
+    assert by.loc[("circle", 3.2), "h_object_mm"] == 32.0
+    assert by.loc[("circle", 3.2), "mu"] == pytest.approx(SURFACE_MU["paper"])
+    # The cell ran the plan's SPCM choice, not the strategy defaults.
+    plan = make_plan(Column.from_mu(Circle(16.0), SURFACE_MU["paper"], mass_kg=0.04),
+                     Hand.thesis())
+    assert by.loc[("circle", 1.6), "k_theta_Nm_per_rad"] == pytest.approx(
+        plan.spcm.k_theta_Nm_per_rad, rel=1e-5)
+    assert by.loc[("circle", 1.6), "delta_theta_p_deg"] == plan.spcm.delta_theta_p_deg
     png = plot_objects(dam, tmp_path / "fig.png")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_ggs_adds_the_initial_adjustment_for_the_rectangle():
+    ggs = objects_sweep("ggs", shapes=("rectangle",), d_obj=(3.2,), surfaces=("paper",))
+    row = ggs.loc[0]
+    assert row["chosen"] == "dam_rotating" and bool(row["success"])
+    assert row["lifted_in"].startswith("insert")  # the adjustment tilted it before the SPCM
 
 
 def test_bad_arguments():

@@ -1,0 +1,137 @@
+"""The enveloping-grasp judgement (Sec. 2.3.1): ideal envelopes pass, scoop holds do not."""
+
+import math
+
+import pytest
+
+from robot.exceptions import InvalidCommand
+from robot.success import envelope_verdict
+from transfer.column import Column, section_from_height
+from transfer.geometry import ObjectPose
+from transfer.hand import Hand
+from transfer.success import (
+    ENVELOPE_THRESHOLDS,
+    I_AE_DEFAULT,
+    I_BE_DEFAULT,
+    HandPosture,
+    default_thresholds,
+    envelop_posture,
+    success_indices,
+)
+
+HAND = Hand.thesis()
+
+# Final states recorded from simulations (robot.simulate on the thesis hand, world frame, palm
+# height = hand slider - palm offset): encoder angles [rad], palm height [mm], p_B [mm] / [deg].
+# Sliding grasp, 32 mm cylinder, mu = 1.3, tau_norm (2, 4): the object rides on the distal links;
+# finger 0 touches it with its distal link only, its links 1 and 2 stand 8 mm off (I_a = 0.50,
+# I_b = 1.05). The shape-independent I_ae = 1.0 called this an envelope.
+SCOOP = (
+    ((1.15649, 1.82094, 1.9571), (1.47297, 0.67276, 2.16514), (1.47297, 0.67276, 2.16514)),
+    74.7032,
+    (2.6195, 57.8495, -45.856),
+)
+# DAM with the plan's SPCM (k_theta 3.16 N m/rad, delta_theta_p 25 deg) and torques, 16 mm
+# cylinder, mu = 0.4: the object against the palm, links 1 and 3 of every finger on it, the middle
+# links 11 mm off (I_a = 0.71).
+DAM_16MM = (
+    ((2.2347, 1.13739, 1.9535), (2.22093, 1.16026, 1.92423), (2.22093, 1.16026, 1.92423)),
+    74.7025,
+    (0.0768, 66.9554, 107.635),
+)
+
+
+def _column(shape: str, h_mm: float) -> Column:
+    return Column.from_mu(section_from_height(shape, h_mm), 0.7, mass_kg=0.04)
+
+
+def _state(rec):
+    q, z_palm, pose = rec
+    return HandPosture(q, z_palm), ObjectPose(*pose)
+
+
+def _ideal(shape: str, h_mm: float, theta_deg: float, drop_frac: float):
+    """Link-by-link envelope with the object's (rotated) top at the palm, lowered by a fraction
+    of H."""
+    col = _column(shape, h_mm)
+    v = col.section.vertices_mm()
+    if v is None:
+        top = h_mm / 2
+    else:
+        c, s = math.cos(math.radians(theta_deg)), math.sin(math.radians(theta_deg))
+        top = float((v[:, 0] * s + v[:, 1] * c).max())
+    pose = ObjectPose(0.0, -top - drop_frac * h_mm, theta_deg)
+    return col, envelop_posture(col, HAND, object_pose=pose, n_samples=120), pose
+
+
+@pytest.mark.parametrize(
+    ("shape", "h_mm", "theta_deg", "drop_frac"),
+    [
+        ("circle", 8.0, 0.0, 0.0), ("circle", 16.0, 0.0, 0.3), ("circle", 32.0, 0.0, 0.15),
+        ("hexagon", 12.0, 30.0, 0.0), ("hexagon", 24.0, 0.0, 0.3),
+        ("rectangle", 8.0, 15.0, 0.3), ("rectangle", 32.0, 30.0, 0.0),
+        ("triangle", 16.0, 0.0, 0.3), ("triangle", 32.0, 60.0, 0.15),
+    ],
+)
+def test_ideal_envelopes_pass_with_the_shape_thresholds(shape, h_mm, theta_deg, drop_frac):
+    col, post, pose = _ideal(shape, h_mm, theta_deg, drop_frac)
+    v = envelope_verdict(post, pose, col, HAND)
+    assert v.enveloped, v.reason
+    assert v.details["fingers_below_pB"]
+    assert all(n >= 2 for n in v.details["links_in_contact"])
+    i_ae, i_be = default_thresholds(shape)
+    # The tolerance above the ideal value is what I_A_TOLERANCE promises (0.75 of I_a).
+    assert v.I_a <= i_ae - 0.75 + 0.05 + 1e-9
+    assert v.I_b <= i_be + 1e-9
+
+
+def test_a_cylinder_envelope_touching_every_link_has_ia_zero_ib_one():
+    """The thesis' statement: contact with all links and the palm gives I_a = 0, I_b = 1."""
+    col, post, pose = _ideal("circle", 20.0, 0.0, 0.0)
+    v = envelope_verdict(post, pose, col, HAND)
+    assert v.I_a == pytest.approx(0.0, abs=1e-3) and v.I_b == pytest.approx(1.0, abs=1e-6)
+
+
+def test_recorded_scoop_hold_is_not_an_envelope():
+    post, pose = _state(SCOOP)
+    col = _column("circle", 32.0)
+    old = success_indices(post, pose, col, HAND)  # eq. 2.1 with I_ae = 1.0, I_be = 1.6
+    assert old.success and 0.45 < old.I_a < 0.55 and old.I_b < 1.1
+    v = envelope_verdict(post, pose, col, HAND)
+    assert not v.enveloped
+    assert v.details["links_in_contact"][0] == 1
+    assert "finger(s) [0]" in v.reason and "fewer than 2 links" in v.reason
+
+
+def test_recorded_dam_envelope_of_a_small_cylinder_passes():
+    post, pose = _state(DAM_16MM)
+    v = envelope_verdict(post, pose, _column("circle", 16.0), HAND)
+    assert v.enveloped, v.reason
+    assert v.I_b < 1.05 and v.L_gap_mm == 0.0
+    assert all(n >= 2 for n in v.details["links_in_contact"])
+
+
+def test_hand_above_the_object_and_open_hand_fail():
+    col = _column("circle", 32.0)
+    # Fingers closed round an object that is not there: the object 40 mm lower, on the table.
+    _, post, pose = _ideal("circle", 32.0, 0.0, 0.0)
+    low = ObjectPose(pose.x_mm, pose.z_mm - 40.0, 0.0)
+    v = envelope_verdict(post, low, col, HAND)
+    assert not v.enveloped and "I_b" in v.reason
+    # A hand resting on top of the object: eq. 2.1's I_b holds, but no finger reaches below p_B.
+    flat = HandPosture(((0.0, 0.0, 0.0),) * 3, 0.0)  # open: every link horizontal
+    top = ObjectPose(0.0, -16.0, 0.0)
+    v = envelope_verdict(flat, top, col, HAND, thresholds=(50.0, 50.0))
+    assert not v.enveloped and "do not reach below p_B" in v.reason
+
+
+def test_default_thresholds_and_bad_options():
+    assert default_thresholds("circle") == ENVELOPE_THRESHOLDS["circle"]
+    assert default_thresholds("circle")[0] < default_thresholds("hexagon")[0]
+    assert default_thresholds("hexagon")[0] < default_thresholds("triangle")[0]
+    assert default_thresholds("polygon5") == (I_AE_DEFAULT, I_BE_DEFAULT)
+    post, pose = _state(SCOOP)
+    with pytest.raises(InvalidCommand, match="min_links_in_contact"):
+        envelope_verdict(post, pose, _column("circle", 32.0), HAND, min_links_in_contact=-1)
+    with pytest.raises(InvalidCommand, match="contact_tol_mm"):
+        envelope_verdict(post, pose, _column("circle", 32.0), HAND, contact_tol_mm=math.nan)
