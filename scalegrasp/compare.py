@@ -147,10 +147,12 @@ def _run_master_slave(task: dict[str, Any], hand: Any, column: Any) -> dict[str,
 def _run_transfer(task: dict[str, Any], hand: Any, column: Any) -> dict[str, Any]:
     from robot.replay import ReplayOptions, replay
     from transfer.exceptions import Unreachable
+    from transfer.observed import ObservedStrategy
     from transfer.plan import make_plan
 
+    observed = ObservedStrategy.from_dict(task["observed"]) if task.get("observed") else None
     try:
-        plan = make_plan(column, hand)
+        plan = make_plan(column, hand, observed=observed)
     except Unreachable as exc:
         return {"success": False, "status": "unreachable", "outcome": "", "strategy": "",
                 "I_a": math.nan, "I_b": math.nan, "sim_s": 0.0, "message": str(exc)}
@@ -224,8 +226,11 @@ def select_trials(trials: pd.DataFrame, /, *, max_trials_per_class: int | None =
 
 
 def make_tasks(results_dir: Path, trials: pd.DataFrame, hand: Any, options: CompareOptions,
-               /) -> list[dict[str, Any]]:
-    """One task per (trial, method), trials in order, methods in :data:`METHODS` order."""
+               /, observed: Any = None) -> list[dict[str, Any]]:
+    """One task per (trial, method), trials in order, methods in :data:`METHODS` order.
+
+    ``observed`` (a :class:`transfer.observed.ObservedStrategy`) is what strategy transfer plans
+    with: the strategy derived from the same observations."""
     from transfer.presets import hand_to_dict
 
     hand_d = hand_to_dict(hand)
@@ -240,6 +245,7 @@ def make_tasks(results_dir: Path, trials: pd.DataFrame, hand: Any, options: Comp
                 "d_h": float(r["d_h"]), "hand": hand_d, "max_sim_s": options.max_sim_s,
                 "mass_kg": options.mass_kg, "length_mm": options.length_mm,
                 "retarget": asdict(options.retarget),
+                "observed": None if observed is None else observed.to_dict(),
             })
     return tasks
 
@@ -323,7 +329,8 @@ def plot_comparison(summary: pd.DataFrame, path: str | Path, /, *, title: str = 
 def compare(results_dir: str | Path, out_dir: str | Path, /, *, hand: Any = None,
             workers: int = 1, max_trials_per_class: int | None = None,
             options: CompareOptions | None = None, progress: bool = False,
-            executor: Any = None) -> CompareSummary:
+            executor: Any = None, observed: Any = None,
+            derive: bool = True) -> CompareSummary:
     """Run the comparison on an analysis folder and write ``comparison.csv``, ``summary.csv`` and
     ``comparison.png`` into ``out_dir``.
 
@@ -336,6 +343,11 @@ def compare(results_dir: str | Path, out_dir: str | Path, /, *, hand: Any = None
         options: Run settings.
         progress: Show a progress bar on stderr.
         executor: An executor for :func:`scalegrasp.batch.run_tasks` (e.g. Dask).
+        observed: The strategy that strategy transfer plans with (a
+            :class:`transfer.observed.ObservedStrategy`); by default (``derive=True``) it is derived
+            from the same analysis folder with :func:`scalegrasp.derive.derive_strategy`, so the
+            comparison is master-slave vs the strategy transferred from these observations.
+        derive: Derive ``observed`` when it is not given (False: plan with the thesis defaults).
 
     Raises:
         ScalegraspError: no ``trials.csv``, a missing column, or no ok trial.
@@ -356,7 +368,11 @@ def compare(results_dir: str | Path, out_dir: str | Path, /, *, hand: Any = None
                            source=str(trials_csv))
     if trials.empty:
         raise ScalegraspError(f"{str(trials_csv)!r} has no trial with status ok")
-    tasks = make_tasks(rdir, trials, hand, opt)
+    if observed is None and derive:
+        from scalegrasp.derive import derive_strategy
+
+        observed = derive_strategy(rdir, hand)
+    tasks = make_tasks(rdir, trials, hand, opt, observed)
     results = run_tasks(run_compare_task, tasks, workers=workers, desc="compare",
                         progress=progress, executor=executor)
     rows = []

@@ -30,6 +30,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="hand preset TOML (default: the dissertation's hand)")
     parser.add_argument("--max-sim-s", type=float, default=30.0,
                         help="simulated-time limit per run [s] (30)")
+    parser.add_argument("--strategy", type=Path, default=None,
+                        help="strategy JSON (from `scalegrasp transfer`) for strategy transfer "
+                             "(default: derived from RESULTS itself)")
+    parser.add_argument("--default-strategy", action="store_true",
+                        help="plan strategy transfer with the thesis defaults instead")
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
@@ -72,10 +77,16 @@ def run(args: argparse.Namespace) -> int:
     if isinstance(args.workers, bool) or args.workers < 1:
         raise ScalegraspError(f"--workers must be an integer >= 1, got {args.workers!r}")
     hand = Hand.thesis() if args.hand is None else load_hand(args.hand)
+    observed = None
+    if args.strategy is not None:
+        from scalegrasp.derive import read_strategy
+
+        observed = read_strategy(args.strategy)
     res = compare(args.results, args.out, hand=hand, workers=args.workers,
                   max_trials_per_class=args.max_trials_per_class,
                   options=CompareOptions(max_sim_s=args.max_sim_s),
-                  progress=not args.no_progress)
+                  progress=not args.no_progress, observed=observed,
+                  derive=not args.default_strategy)
     print(format_summary(res.summary))
     runs = res.comparison
     print(f"compare: {len(runs)} runs in {res.wall_s:.1f} s (mean {runs['wall_s'].mean():.2f} s "
