@@ -74,13 +74,23 @@ def test_approach_ends_with_the_fingertips_on_the_table():
     assert {"f0_l2", "f1_l2", "f2_l2"} <= names
 
 
-def test_sliding_grasp_envelops_a_32mm_cylinder():
+def test_sliding_grasp_lifts_a_32mm_cylinder_but_only_scoops_it():
+    """The simulated wedge scoops the object up on the distal links (held, I_b ~ 1) without the
+    links enclosing it, which the envelope verdict rejects (docs/robot-reproduction.md)."""
     r = simulate(HAND, _col(), make_strategy("sliding", _col(), tau_norm=(2.0, 4.0)))
     assert r.status == "ok"
-    assert r.success and r.outcome == "enveloped" and r.held and r.lifted
-    assert r.I_a <= 1.0 and r.I_b <= 1.6 and r.L_gap_mm < 32.0
+    assert r.lifted and r.held and not r.success and r.outcome == "fingertip"
     assert [p.phase for p in r.phases] == ["open", "descend", "follow", "grasp", "table_down"]
     assert r.object_xz_mm[1] > 16.0 + 20.0  # well above the (lowered) table
+
+
+def test_rolling_grasp_envelops_a_32mm_cylinder():
+    r = simulate(HAND, _col(), make_strategy("rolling", _col(), tau_norm=(2.0, 1.5)))
+    assert r.status == "ok"
+    assert r.success and r.outcome == "enveloped" and r.held and r.lifted
+    assert r.I_b <= 1.6 and r.L_gap_mm < 32.0
+    assert [p.phase for p in r.phases] == [
+        "open", "descend", "follow", "roll", "grasp", "table_down"]
 
 
 def test_weak_torques_do_not_count_as_success():

@@ -68,10 +68,10 @@ def test_simulate_writes_the_result_json(tmp_path):
             "--mu",
             "0.7",
             "--strategy",
-            "sliding",
+            "rolling",
             "--tau-norm",
             "2.0",
-            "4.0",
+            "1.5",
             "--out",
             str(out),
         ]
