@@ -314,10 +314,17 @@ def compute_kinematics(
         xy[:, k, :], interp[:, k] = fill_short_gaps(
             xy[:, k, :], max_gap_frames=options.max_gap_frames
         )
-        if options.filtering:
-            assert options.cutoff_hz is not None
-            xy[:, k, :] = lowpass_segments(
-                xy[:, k, :], fps=float(track.fps), cutoff_hz=float(options.cutoff_hz),
+    if options.filtering:
+        assert options.cutoff_hz is not None
+        # markers with the same finite frames have the same segments: filter them in one call
+        # (the filter works column by column, so the result is the same as marker by marker)
+        finite = np.all(np.isfinite(xy), axis=2)  # (T, M)
+        groups: dict[bytes, list[int]] = {}
+        for k in range(len(order)):
+            groups.setdefault(np.packbits(finite[:, k]).tobytes(), []).append(k)
+        for ks in groups.values():
+            xy[:, ks, :] = lowpass_segments(
+                xy[:, ks, :], fps=float(track.fps), cutoff_hz=float(options.cutoff_hz),
                 order=options.filter_order,
             )
     n_set = len(marker_set.names)

@@ -71,7 +71,10 @@ class TrackerOptions:
             (equivalent distance for a factor e in integrated coverage).
         adapt_rate: Rate (0-1) at which the learned integrated coverage follows the measurements.
         max_extrapolate_frames: Unseen frames over which the velocity is extrapolated before the
-            prediction is held.
+            prediction is held. A marker lost right after a jerk (its last frame-to-frame step
+            differs from the one before by more than half of ``search_radius_px``) is held from
+            the first unseen frame: a velocity from one jittery frame, extrapolated further,
+            carried lost finger markers onto their neighbours' dots (issue 2).
         exclusion_px: A marker being re-acquired may not take a blob closer than this [px] to a
             tracked marker's position; default ``2 * (largest learned marker radius) + 2``.
     """

@@ -45,19 +45,30 @@ def fit_onset(t: np.ndarray, y: np.ndarray, /, *, gap_frames: int = 0) -> tuple[
     if hi < lo:
         raise HumanobsError(f"fit_onset: {len(t)} samples are too few for the creep/rise model")
 
-    def msr(tau: float) -> float:
-        u = t - tau
-        use = np.abs(u) > (gap_frames - 1e-9) * dt if gap_frames else np.ones(len(t), bool)
-        a = np.maximum(u[use], 0.0)
-        mat = np.column_stack([np.ones_like(a), u[use], a, a**2, a**3])
-        coef, *_ = np.linalg.lstsq(mat, y[use], rcond=None)
-        return float(np.mean((mat @ coef - y[use]) ** 2))
+    def msr(taus: np.ndarray) -> np.ndarray:
+        """Mean squared residual of the model for every breakpoint in ``taus`` (K,) -> (K,).
+
+        All K least-squares fits are solved at once by batched QR; samples left out of a fit get
+        zero rows (which do not change its solution) and are not counted in its mean.
+        """
+        u = t[None, :] - taus[:, None]  # (K, N)
+        if gap_frames:
+            use = np.abs(u) > (gap_frames - 1e-9) * dt
+        else:
+            use = np.ones(u.shape, dtype=bool)
+        a = np.maximum(u, 0.0)
+        mat = np.stack([np.ones_like(u), u, a, a**2, a**3], axis=2) * use[:, :, None]  # (K, N, 5)
+        rhs = np.where(use, y[None, :], 0.0)  # (K, N)
+        q, r = np.linalg.qr(mat)  # (K, N, 5), (K, 5, 5)
+        coef = np.linalg.solve(r, np.einsum("knj,kn->kj", q, rhs)[:, :, None])[:, :, 0]
+        res = np.einsum("knj,kj->kn", mat, coef) - rhs
+        return np.sum(res**2, axis=1) / np.sum(use, axis=1)
 
     # coarse search in whole frames, then TA_STEP_FRAMES steps within +-1.5 frames of the best
     coarse = np.arange(lo, hi + 1e-12, dt)
-    c_best = coarse[int(np.argmin([msr(tau) for tau in coarse]))]
+    c_best = coarse[int(np.argmin(msr(coarse)))]
     fine = np.arange(max(lo, c_best - 1.5 * dt), min(hi, c_best + 1.5 * dt) + 1e-12,
                      TA_STEP_FRAMES * dt)
-    errs = [msr(tau) for tau in fine]
+    errs = msr(fine)
     k = int(np.argmin(errs))
-    return float(fine[k]), math.sqrt(errs[k])
+    return float(fine[k]), math.sqrt(float(errs[k]))

@@ -152,16 +152,21 @@ def _clear_outputs(trial_dir: Path) -> None:
         (trial_dir / name).unlink(missing_ok=True)
 
 
-def _frames_with_first(video: Path, need_first: bool) -> tuple[Iterator[Any], Any]:
-    """Frames of ``video`` as one decode pass, plus frame 0 (None when not needed)."""
+def _frames_with_first(video: Path, info: Any) -> tuple[Iterator[Any], Any, Any]:
+    """Frames of ``video`` as one decode pass (already probed: ``info``), plus frame 0.
+
+    Fetching frame 0 starts the decode thread, which then decodes ahead while the caller reads the
+    markers_init file and sets up the tracker. Returns (frames, frame 0, the closable stream).
+    """
     from humanobs.video import iter_frames
 
-    frames = iter_frames(video)
+    stream = iter_frames(video, info=info)
     try:
-        first = next(frames)
+        first = next(stream)
     except StopIteration:
+        stream.close()
         raise VideoError(f"{video}: the video has no frames") from None
-    return itertools.chain([first], frames), (first if need_first else None)
+    return itertools.chain([first], stream), first, stream
 
 
 def _run(spec: TrialSpec, trial_dir: Path, options: AnalyzeOptions) -> dict[str, Any]:
@@ -181,14 +186,17 @@ def _run(spec: TrialSpec, trial_dir: Path, options: AnalyzeOptions) -> dict[str,
         info = probe_video(spec.video)
     except VideoError as exc:
         raise VideoError(_prefix(spec.video, str(exc))) from None
-    init = None
-    if spec.markers_init is not None:
-        try:
-            init = read_markers_init(spec.markers_init, marker_set)
-        except HumanobsError as exc:
-            raise MarkerInitError(_prefix(spec.markers_init, str(exc))) from None
-    frames, first = _frames_with_first(spec.video, init is None)
     try:
+        frames, first, stream = _frames_with_first(spec.video, info)
+    except VideoError as exc:
+        raise VideoError(_prefix(spec.video, str(exc))) from None
+    try:
+        init = None
+        if spec.markers_init is not None:
+            try:
+                init = read_markers_init(spec.markers_init, marker_set)
+            except HumanobsError as exc:
+                raise MarkerInitError(_prefix(spec.markers_init, str(exc))) from None
         if init is None:
             try:
                 init = auto_init(first, marker_set)
@@ -202,12 +210,14 @@ def _run(spec: TrialSpec, trial_dir: Path, options: AnalyzeOptions) -> dict[str,
                 ) from None
         track = track_markers(frames, init, fps=info.fps, width_px=info.width_px,
                               height_px=info.height_px, options=options.tracker)
+    except MarkerInitError as exc:
+        if spec.markers_init is not None and str(spec.markers_init) in str(exc):
+            raise
+        raise type(exc)(_prefix(spec.video, str(exc))) from None
     except HumanobsError as exc:
         raise type(exc)(_prefix(spec.video, str(exc))) from None
     finally:
-        close = getattr(frames, "close", None)
-        if close is not None:
-            close()
+        stream.close()
     kin = compute_kinematics(track, marker_set, mm_per_px=spec.mm_per_px,
                              options=options.kinematics)
     events = analyze_events(kin, object_shape=spec.object_shape,

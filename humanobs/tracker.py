@@ -16,7 +16,7 @@ import cv2
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from humanobs.blobs import find_blobs, noise_sigma, round_blobs
+from humanobs.blobs import noise_sigma
 from humanobs.detect import (
     DIST_NOISE_GAIN,
     colour_distance,
@@ -25,9 +25,9 @@ from humanobs.detect import (
     disk_mask,
     dot_cores,
     kernel_size_px,
-    marker_signal,
 )
 from humanobs.exceptions import TrackingError
+from humanobs.tracker_init import learn
 
 if TYPE_CHECKING:
     from humanobs.markers import TrackerOptions
@@ -76,6 +76,7 @@ class Tracker:
         m = len(self.names)
         self.pos = np.empty((m, 2))
         self.vel = np.zeros((m, 2))
+        self.vel_prev = np.zeros((m, 2))  # the velocity one tracked frame earlier
         self.gap = np.zeros(m, dtype=np.int64)
         self.colour = np.empty((m, 3), np.float32)
         self.radius = np.empty(m)
@@ -143,63 +144,9 @@ class Tracker:
         }
 
     def _learn(self, i: int, name: str, frame: np.ndarray, x: float, y: float) -> None:
-        """Find marker ``i`` near (x, y) in frame 0 and learn its colour, radius and contrast."""
-        opt = self.opt
-
-        def fail(why: str) -> TrackingError:
-            return TrackingError(
-                f"marker {name!r}: no marker found within {opt.init_radius_px:g} px of its init "
-                f"position ({x:.1f}, {y:.1f}) in frame 0 ({why})"
-            )
-
-        half = int(math.ceil(opt.init_radius_px + 3 * opt.max_radius_px + 3))
-        roi, ox, oy = _window(frame, x, y, half)
-        lx, ly = x - ox, y - oy
-        scales = tuple(float(r) for r in np.geomspace(
-            max(opt.min_radius_px, 3.0), opt.max_radius_px,
-            max(2, round(math.log(opt.max_radius_px / max(opt.min_radius_px, 3.0)) / 0.3) + 1),
-        ))
-        blobs = round_blobs(
-            roi,
-            radii_px=scales,
-            min_contrast=max(opt.noise_k * math.sqrt(3.0) * self.sigma_img, 30.0),
-            min_fill=opt.min_fill, max_aspect=opt.max_aspect, isolated=False, near_px=(lx, ly),
-        )
-        if len(blobs) == 0:
-            raise fail("nothing round of marker size stands out")
-        dist = np.hypot(blobs.x_px - lx, blobs.y_px - ly)
-        j = int(np.argmin(dist))
-        if dist[j] > opt.init_radius_px:
-            raise fail(f"nearest round blob is {dist[j]:.1f} px away")
-        bx, by, r0 = float(blobs.x_px[j]), float(blobs.y_px[j]), float(blobs.radius_px[j])
-        gy, gx = np.mgrid[0 : roi.shape[0], 0 : roi.shape[1]]
-        inner = (gx - bx) ** 2 + (gy - by) ** 2 <= max(1.0, 0.5 * r0) ** 2
-        colour = np.median(roi[inner].reshape(-1, 3).astype(np.float32), axis=0)
-        # The same signal as in tracking, with the learned colour.
-        kernel = kernel_size_px(min(r0 + 1.0, opt.max_radius_px + 1.0))
-        signal = marker_signal(roi, colour, kernel, min_contrast=self.min_contrast)
-        bgw = float(np.median(signal[::2, ::2]))
-        thr = bgw + opt.threshold_frac * (1.0 - bgw)
-        blobs = find_blobs(signal, thr, background=bgw, **self._gates(max(r0, opt.min_radius_px)))
-        if len(blobs) == 0:
-            raise fail("the dot's colour does not stand out from its surroundings")
-        dist = np.hypot(blobs.x_px - bx, blobs.y_px - by)
-        j = int(np.argmin(dist))
-        if dist[j] > 2.0:
-            raise fail("the dot's colour does not stand out from its surroundings")
-        radius = float(blobs.radius_px[j])
-        if not opt.min_radius_px * 0.75 <= radius <= opt.max_radius_px * 1.25:
-            raise fail(
-                f"the dot has radius {radius:.1f} px; valid {opt.min_radius_px:g}-"
-                f"{opt.max_radius_px:g} px"
-            )
-        self.pos[i] = (blobs.x_px[j] + ox, blobs.y_px[j] + oy)
-        self.colour[i] = colour
-        self.radius[i] = radius
-        self.kernel[i] = kernel_size_px(radius + 1.0)
-        self.mass[i] = float(blobs.mass[j])
-        self.core[i] = float(blobs.core[j])
-        self.w0[i] = bgw
+        """Find marker ``i`` near (x, y) in frame 0 and learn its appearance
+        (:func:`humanobs.tracker_init.learn`)."""
+        learn(self, i, name, frame, x, y)
 
     def positions(self) -> np.ndarray:
         """Current positions ``(M, 2)`` [px], NaN for markers not seen in the last frame."""
@@ -213,6 +160,9 @@ class Tracker:
         opt = self.opt
         m = len(self.names)
         steps = np.minimum(self.gap + 1, opt.max_extrapolate_frames)
+        # A marker lost right after a jerk: its last velocity is not to be trusted further.
+        jerk = np.hypot(*(self.vel - self.vel_prev).T) > 0.5 * opt.search_radius_px
+        steps = np.where((self.gap > 0) & jerk, np.minimum(steps, 1), steps)
         pred = self.pos + self.vel * steps[:, None]
         search = np.minimum(opt.search_radius_px + opt.search_growth_px * self.gap,
                             opt.max_search_radius_px)
@@ -255,7 +205,10 @@ class Tracker:
                 c = meas[seen, assigned[seen]]
                 new = cxy[c]
                 out[seen] = new
-                self.vel[seen] = (new - self.pos[seen]) / (self.gap[seen] + 1)[:, None]
+                v_new = (new - self.pos[seen]) / (self.gap[seen] + 1)[:, None]
+                steady = (self.gap[seen] == 0)[:, None]
+                self.vel_prev[seen] = np.where(steady, self.vel[seen], v_new)
+                self.vel[seen] = v_new
                 self.pos[seen] = new
                 a = opt.adapt_rate
                 self.mass[seen] = (1 - a) * self.mass[seen] + a * cmass[c]

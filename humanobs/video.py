@@ -234,7 +234,9 @@ def _decode_worker(
             cap.release()
 
 
-def iter_frames(path: str | Path, /, *, prefetch: int = 8) -> Iterator[np.ndarray]:
+def iter_frames(
+    path: str | Path, /, *, prefetch: int = 8, info: VideoInfo | None = None
+) -> Iterator[np.ndarray]:
     """Stream the frames of a video, decoding ahead in a background thread.
 
     At most ``prefetch`` decoded frames wait in the queue, so memory does not grow with the video's
@@ -244,6 +246,8 @@ def iter_frames(path: str | Path, /, *, prefetch: int = 8) -> Iterator[np.ndarra
     Args:
         path: The video file.
         prefetch: Capacity of the frame queue (>= 1).
+        info: The result of :func:`probe_video` on the same file, when the caller has it already
+            (saves probing the file a second time); ``None`` probes it here.
 
     Yields:
         Frames ``(H, W, 3)`` ``uint8`` BGR, in order.
@@ -256,7 +260,12 @@ def iter_frames(path: str | Path, /, *, prefetch: int = 8) -> Iterator[np.ndarra
     if isinstance(prefetch, bool) or not isinstance(prefetch, int) or prefetch < 1:
         raise VideoError(f"`prefetch` must be an integer >= 1, got {prefetch!r}")
     path = Path(path)
-    info = probe_video(path)
+    if info is None:
+        info = probe_video(path)
+    elif not isinstance(info, VideoInfo):
+        raise VideoError(f"`info` must be a VideoInfo from probe_video or None, got {info!r}")
+    elif info.path.resolve() != path.resolve():
+        raise VideoError(f"`info` describes {info.path}, not {path}")
     return _stream(path, info.n_frames, prefetch)
 
 

@@ -374,3 +374,54 @@ def test_synthetic_trials_against_truth(tmp_path, spec):
     ghost = ~tvis & track.visible
     if ghost.any():
         assert err[ghost].max() < 2.0
+
+
+def test_rim_marker_at_the_edge_of_a_small_object_is_found_at_frame_0(tmp_path):
+    """A dot touching the edge of a small face breaks up in the colour-agnostic contrast map;
+    the frame-0 search then falls back to the colour under the init click (issue 2)."""
+    synth = pytest.importorskip("humanobs.synth")
+    import pandas as pd
+
+    params = synth.TrialParams(pattern="dam", shape="circle", surface="paper",
+                               circumference_mm=52.5, hand_span_mm=196.7, noise_sigma=0.0,
+                               codec="mp4v", duration_s=1.5, seed=4008876094, occlusion=True)
+    row = synth.write_trial(params, tmp_path, "trial")
+    init = read_markers_init(tmp_path / row["markers_init"], DEFAULT_MARKER_SET)
+    track = _track_video(tmp_path / row["video"], init)
+    truth = pd.read_csv(tmp_path / "truth" / "trial" / "markers.csv")
+    rim = DEFAULT_MARKER_SET.names.index("object_rim")
+    t_rim = truth[truth["marker"] == "object_rim"].sort_values("frame")
+    seen = t_rim["visible"].to_numpy() == 1
+    assert track.visible[0, rim]
+    both = seen & track.visible[:, rim]
+    assert both.sum() >= 0.9 * seen.sum()
+    err = np.hypot(track.xy_px[both, rim, 0] - t_rim["x_px"].to_numpy()[both],
+                   track.xy_px[both, rim, 1] - t_rim["y_px"].to_numpy()[both])
+    assert err.max() < 1.0  # its own dot, not the object centre 14 px away
+
+
+def test_finger_markers_lost_after_a_jerk_are_not_swapped(tmp_path):
+    """A one-frame jerk of the index chain (frame 84) loses index_pip/dip/tip; extrapolating that
+    jerk's velocity for 3 frames used to carry index_pip onto index_tip's dot (issue 2)."""
+    synth = pytest.importorskip("humanobs.synth")
+    import pandas as pd
+
+    params = synth.TrialParams(pattern="regrasping", shape="triangle", surface="rubber",
+                               circumference_mm=140.0, hand_span_mm=151.5, noise_sigma=6.0,
+                               codec="mp4v", duration_s=3.46, seed=2710738889,
+                               initial_adjustment=True)
+    row = synth.write_trial(params, tmp_path, "trial")
+    init = read_markers_init(tmp_path / row["markers_init"], DEFAULT_MARKER_SET)
+    track = _track_video(tmp_path / row["video"], init)
+    truth = pd.read_csv(tmp_path / "truth" / "trial" / "markers.csv")
+    names = DEFAULT_MARKER_SET.names
+    txy = np.full(track.xy_px.shape, np.nan)
+    f, m = truth["frame"].to_numpy(), truth["marker"].map(names.index).to_numpy()
+    txy[f, m, 0], txy[f, m, 1] = truth["x_px"], truth["y_px"]
+    # (index_tip is still wrong in the last frame: a known weakness, see issue 2)
+    for name in ("index_pip", "index_dip"):
+        k = names.index(name)
+        seen = track.visible[:, k]
+        own = np.hypot(*(track.xy_px[seen, k] - txy[seen, k]).T)
+        assert own.max() < 3.0, name  # never on another marker's dot
+    assert track.visible[80:, names.index("index_pip")].mean() > 0.9

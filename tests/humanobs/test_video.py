@@ -84,6 +84,20 @@ def test_iter_frames_streams_all_frames_in_order(tmp_path):
         assert int(np.argmax(f[:, :, 1].mean(axis=0))) == i % 64
 
 
+def test_iter_frames_takes_a_probed_info(tmp_path):
+    path = _write(tmp_path / "v.avi", 9)
+    info = probe_video(path)
+    frames = list(iter_frames(path, info=info))
+    assert len(frames) == 9
+    for i, f in enumerate(frames):
+        assert int(np.argmax(f[:, :, 1].mean(axis=0))) == i % 64
+    other = _write(tmp_path / "w.avi", 3)
+    with pytest.raises(VideoError, match="w.avi"):
+        iter_frames(other, info=info)
+    with pytest.raises(VideoError, match="VideoInfo"):
+        iter_frames(path, info="v.avi")
+
+
 def _decode_threads() -> list[threading.Thread]:
     return [t for t in threading.enumerate() if t.name.startswith("decode:")]
 
