@@ -11,13 +11,17 @@ opposite finger(s) hold still at the object's bottom as the pivot stop.
    about the far bottom edge). If the tip travels over the object's expected width without a
    contact (the section narrows towards its top, e.g. a triangle), p_top is not found and the tip
    instead comes down from above onto the top of the object, p'_top (Fig. 2.23(c)).
-2. ``rotate``: the pusher pushes horizontally; the object turns about its far bottom edge. The
-   tilt is estimated from the pusher's advance and the measured width (encoders only); the push
-   stops at ``target_tilt_deg`` (the tilt that opens a gap of ``gap_factor * D_tip`` under the
-   near edge), or fails when the pusher's torque reaches ``max_push_torque_Nm`` (the object does
-   not rotate: the robot gives up, Sec. 2.3.7).
-3. ``insert``: the inserter slides along the table into the gap (Fig. 2.20(d)); then the pusher
-   leaves the top and goes down to the table too.
+2. ``rotate``: the stop finger(s) are locked (under position control they yielded and the object
+   slid instead of turning) and the inserter backs off (it would block the rising near edge).
+   The pusher's tip then moves on the arc about the stop contact that the object's point follows
+   (``push_path``; a level push slid up the face and jammed on rubber); the tilt is the angle
+   the tip has turned about that pivot, less the stops' measured outward travel (encoders only).
+   The push stops at ``target_tilt_deg`` (the tilt that opens a gap of ``gap_factor * D_tip``
+   under the near edge), or fails when a pusher torque exceeds ``max_push_torque_Nm`` (the object
+   does not rotate: the robot gives up, Sec. 2.3.7).
+3. ``insert``: the inserter slides along the table into the gap (Fig. 2.20(d)), pushing into the
+   wedge under the raised edge up to ``insert_torque_Nm``, so the object rests tilted on it; then
+   the pusher leaves the top and goes down to the table too.
 4. the chosen grasp continues from there (:data:`CONTINUATIONS`).
 """
 
@@ -28,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robot.driver import HandDriver, PositionCommand
+from robot.driver import HandDriver, LockCommand, PositionCommand
 from robot.exceptions import InvalidCommand
 from robot.strategies.approach import ApproachOutcome, ApproachParams, approach
 from robot.strategies.base import PhaseLog, Strategy, check_positive, hold_position
@@ -50,6 +54,7 @@ from transfer.ggs import DitherParams
 
 CONTINUATIONS: tuple[str, ...] = ("sliding", "dam", "direct", "regrasping")
 """What may follow the adjustment (the flow names ``<x>_rotating`` and GGS ``dam_rotating``)."""
+PUSH_PATHS: tuple[str, ...] = ("arc", "horizontal")
 
 
 @dataclass(frozen=True)
@@ -66,6 +71,10 @@ class AdjustmentMotion:
         push_speed_mm_per_s: Fingertip speed while pushing [mm/s].
         contact_torque_Nm: Torque change that signals a contact [N m].
         max_push_torque_Nm: The object does not rotate when a pusher joint needs this torque [N m].
+        insert_torque_Nm: Torque change that stops the inserter in the gap [N m] (it may push into
+            the wedge under the raised edge, which lifts the edge further).
+        push_path: ``arc`` (the fingertip turns about the far bottom edge with the object) or
+            ``horizontal`` (a level push, Fig. 2.20(b)).
     """
 
     gap_factor: float = 1.2
@@ -77,15 +86,22 @@ class AdjustmentMotion:
     push_speed_mm_per_s: float = 10.0
     contact_torque_Nm: float = 0.01
     max_push_torque_Nm: float = 0.4
+    push_path: str = "arc"
+    insert_torque_Nm: float = 0.03
 
     def __post_init__(self) -> None:
         for name in ("gap_factor", "max_tilt_deg", "back_off_mm", "speed_mm_per_s",
-                     "push_speed_mm_per_s", "contact_torque_Nm", "max_push_torque_Nm"):
+                     "push_speed_mm_per_s", "contact_torque_Nm", "max_push_torque_Nm",
+                     "insert_torque_Nm"):
             check_positive(name, getattr(self, name))
         t = self.target_tilt_deg
         if t is not None and not (math.isfinite(t) and 0 < t < self.max_tilt_deg):
             raise InvalidCommand(
                 f"`target_tilt_deg` must be in (0, max_tilt_deg={self.max_tilt_deg}), got {t!r}"
+            )
+        if self.push_path not in PUSH_PATHS:
+            raise InvalidCommand(
+                f"`push_path` must be one of {', '.join(PUSH_PATHS)}, got {self.push_path!r}"
             )
         if not (math.isfinite(self.top_margin_mm) and self.top_margin_mm >= 0):
             raise InvalidCommand(f"`top_margin_mm` must be >= 0, got {self.top_margin_mm!r}")
@@ -112,30 +128,121 @@ class AdjustmentOutcome:
     inserted: bool
 
 
+def _face_advance_mm(width_mm: float, height_mm: float, phi_rad: float, /) -> float:
+    """How far [mm] the near face's point at ``height_mm`` has moved in after a tilt ``phi_rad``
+    about the far bottom edge: ``w - (w cos phi - (h - w sin phi) tan phi)``."""
+    w, h = width_mm, height_mm
+    return w - (w * math.cos(phi_rad) - (h - w * math.sin(phi_rad)) * math.tan(phi_rad))
+
+
+def max_advance_tilt_deg(width_mm: float, height_mm: float, /, *, limit_deg: float = 60.0) -> float:
+    """Tilt [deg] in [0, ``limit_deg``] at which the face advance of :func:`tilt_for_advance_deg`
+    is largest (``limit_deg`` when it still grows there).
+
+    The advance ``w (1 - cos phi) + (h - w sin phi) tan phi`` has the derivative
+    ``(h - w sin phi) / cos^2 phi``: it grows while the push height is above the turned near edge
+    (``w sin phi < h``) and has its maximum at ``phi = asin(h / w)`` when ``h < w``.
+    """
+    if height_mm >= width_mm:
+        return float(limit_deg)
+    return float(min(math.degrees(math.asin(height_mm / width_mm)), limit_deg))
+
+
 def tilt_for_advance_deg(width_mm: float, height_mm: float, advance_mm: float, /) -> float:
     """Tilt [deg] of a box-like section of ``width_mm`` turning about its far bottom edge when a
     fingertip at ``height_mm`` above the table pushes its near face in by ``advance_mm``.
 
     The face's point at height h after a tilt phi lies at ``w cos phi - (h - w sin phi) tan phi``
-    from the pivot; the inverse is found by bisection (monotonic up to 60 deg).
+    from the pivot. The advance is monotonic only up to :func:`max_advance_tilt_deg` (at most
+    60 deg); the inverse is found by bisection on that branch, and an advance at or beyond its
+    maximum returns the tilt of the maximum.
     """
     w, h = width_mm, height_mm
-
-    def x_face(phi: float) -> float:
-        return w * math.cos(phi) - (h - w * math.sin(phi)) * math.tan(phi)
-
     if advance_mm <= 0:
         return 0.0
-    lo, hi = 0.0, math.radians(60.0)
-    if w - x_face(hi) <= advance_mm:
-        return 60.0
+    hi = math.radians(max_advance_tilt_deg(w, h))
+    if _face_advance_mm(w, h, hi) <= advance_mm:
+        return math.degrees(hi)
+    lo = 0.0
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        if w - x_face(mid) < advance_mm:
+        if _face_advance_mm(w, h, mid) < advance_mm:
             lo = mid
         else:
             hi = mid
     return math.degrees(0.5 * (lo + hi))
+
+
+def lock_finger(driver: HandDriver, finger: int, /) -> None:
+    """Lock every joint of ``finger`` at its current angle (stiffer than position control)."""
+    for j in range(driver.hand.fingers[finger].n_joints):
+        driver.command(finger, j, LockCommand())
+
+
+def _mean_x(driver: HandDriver, fingers: list[int], /) -> float:
+    return float(np.mean([tip_x_mm(driver, i) for i in fingers]))
+
+
+def _push(
+    driver: HandDriver,
+    pusher: int,
+    stops: list[int],
+    pivot_ad: tuple[float, float],
+    width_mm: float,
+    target_deg: float,
+    motion: AdjustmentMotion,
+    log: PhaseLog,
+    /,
+) -> tuple[float, bool, float]:
+    """The ``rotate`` push, until the estimated tilt reaches ``target_deg`` or the push is blocked.
+
+    ``arc``: the fingertip moves on the circle about ``pivot_ad`` (the stop contact) that a point
+    fixed to the turning object follows, so the contact does not slide up the face (with rubber,
+    friction against that sliding stops the rotation); the tilt is the angle the fingertip has
+    turned about the pivot. ``horizontal``: a level push, tilt from :func:`tilt_for_advance_deg`.
+    Both use the encoders only and correct for the stops' outward travel (the pivot moves with
+    them). Returns (estimated tilt [deg], blocked, the stops' outward travel [mm]).
+    """
+    f = driver.hand.fingers[pusher]
+    th_last = float(driver.joint_angles_rad()[pusher, f.n_joints - 1])
+    x_stop0 = _mean_x(driver, stops)
+    a_c, d_c = tip_ad(driver, pusher)
+    a_p, d_p = pivot_ad
+    px, pz = a_c - a_p, d_p - d_c  # tip relative to the pivot: towards the near side, up [mm]
+    radius, ang0 = math.hypot(px, pz), math.atan2(pz, px)
+    arc = motion.push_path == "arc"
+    step = motion.push_speed_mm_per_s * driver.control_period_s / (max(radius, 1.0) if arc else 1)
+    limit = math.radians(motion.max_tilt_deg + 10.0) if arc else 1.5 * width_mm
+
+    def path(c: float) -> tuple[float, float]:
+        if arc:
+            return a_p + radius * math.cos(ang0 + c), d_p - radius * math.sin(ang0 + c)
+        return a_c - c, d_c
+
+    cmd, tilt, stop_yield = 0.0, 0.0, 0.0
+    while tilt < target_deg and cmd < limit:
+        lag = math.dist(tip_ad(driver, pusher), path(cmd))
+        tau = driver.joint_torques_Nm()[pusher]
+        if float(np.nanmax(np.abs(tau))) > motion.max_push_torque_Nm or lag > 3.0:
+            log.notes["adjust_blocked"] = "torque" if lag <= 3.0 else "lag"
+            return tilt, True, stop_yield
+        cmd += step
+        try:
+            q1, q2 = ik_tip_fixed_distal(f, *path(cmd), theta_last_rad=th_last)
+        except InvalidCommand:
+            log.notes["adjust_blocked"] = "reach"
+            return tilt, True, stop_yield
+        driver.command(pusher, 0, PositionCommand(q1))
+        driver.command(pusher, 1, PositionCommand(q2))
+        driver.wait(driver.control_period_s)
+        stop_yield = max(f.side * (x_stop0 - _mean_x(driver, stops)), 0.0)
+        a_now, d_now = tip_ad(driver, pusher)
+        if arc:  # the pivot moved out with the stops (towards smaller a of the pusher)
+            ang = math.atan2(d_p - d_now, a_now - (a_p - stop_yield))
+            tilt = max(math.degrees(ang - math.atan2(pz, px + stop_yield)), 0.0)
+        else:
+            tilt = tilt_for_advance_deg(width_mm, max(pz, 1.0), a_c - a_now - stop_yield)
+    return tilt, False, stop_yield
 
 
 def _roles(driver: HandDriver) -> tuple[int, int, list[int]]:
@@ -199,40 +306,30 @@ def initial_adjustment(
         target = math.degrees(math.asin(min(gap / max(width, gap + 1e-6), 1.0)))
     target = min(target, motion.max_tilt_deg)
     with log.phase(driver, "rotate"):
-        a_c, d_c = tip_ad(driver, pusher)
-        z_c = z_table + (d_table - d_c) + r
-        h_c = max(z_c - z_table, 1.0)
-        f = hand.fingers[pusher]
-        th_last = float(driver.joint_angles_rad()[pusher, f.n_joints - 1])
-        a_goal = a_c - 1.5 * width
-        a_cmd, tilt, blocked = a_c, 0.0, False
-        step = motion.push_speed_mm_per_s * driver.control_period_s
-        while tilt < target and a_cmd > a_goal:
-            tau = driver.joint_torques_Nm()[pusher]
-            lag = tip_ad(driver, pusher)[0] - a_cmd
-            if float(np.nanmax(np.abs(tau))) > motion.max_push_torque_Nm or lag > 3.0:
-                blocked = True
-                break
-            a_cmd -= step
-            try:
-                q1, q2 = ik_tip_fixed_distal(f, a_cmd, d_c, theta_last_rad=th_last)
-            except InvalidCommand:
-                blocked = True
-                break
-            driver.command(pusher, 0, PositionCommand(q1))
-            driver.command(pusher, 1, PositionCommand(q2))
-            driver.wait(driver.control_period_s)
-            tilt = tilt_for_advance_deg(width, h_c, a_c - tip_ad(driver, pusher)[0])
+        for i in stops:  # the stop must not yield: the object pivots instead of sliding
+            lock_finger(driver, i)
+        # the inserter backs off along the table, or the near edge could not rise
+        a_i, d_i = tip_ad(driver, inserter)
+        move_tips(driver, {inserter: (a_i + motion.back_off_mm, d_i)},
+                  speed_mm_per_s=motion.speed_mm_per_s)
+        # the object turns about its contact with the locked stop fingertip (the normals of the
+        # table and stop contacts meet there; the far bottom edge slides a little towards us)
+        pivot = (a_of_x(driver, pusher, x_far), d_table)
+        tilt, blocked, stop_yield = _push(driver, pusher, stops, pivot, width, target, motion, log)
         hold_position(driver, pusher)
+        log.notes["adjust_stop_yield_mm"] = round(stop_yield, 2)
         rotated = bool(tilt >= target and not blocked)
         log.notes["adjust_tilt_deg"] = round(tilt, 2)
         log.notes["adjust_rotated"] = rotated
     if not rotated:
+        for i in stops:
+            hold_position(driver, i)
         return AdjustmentOutcome(p_top, True, False, tilt, width, False)
     with log.phase(driver, "insert"):
         x_limit = x_near - side * gap
         ins = insert_along_table(driver, [inserter], z_table, x_limit,
-                                 speed_mm_per_s=motion.speed_mm_per_s, contact_torque_Nm=thr)
+                                 speed_mm_per_s=motion.speed_mm_per_s,
+                                 contact_torque_Nm=motion.insert_torque_Nm)
         inserted = bool(ins[inserter])
         # the pusher leaves the top and goes down to the table beside the inserter
         a, d = tip_ad(driver, pusher)
@@ -240,6 +337,8 @@ def initial_adjustment(
                   speed_mm_per_s=motion.speed_mm_per_s)
         insert_along_table(driver, [pusher], z_table, x_limit,
                            speed_mm_per_s=motion.speed_mm_per_s, contact_torque_Nm=thr)
+        for i in stops:
+            hold_position(driver, i)
     return AdjustmentOutcome(p_top, True, True, tilt, width, inserted)
 
 

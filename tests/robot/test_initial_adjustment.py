@@ -2,18 +2,23 @@
 graspable."""
 
 import math
+from dataclasses import dataclass
 
+import numpy as np
 import pytest
 
 from robot.exceptions import InvalidCommand
 from robot.simulate import simulate
-from robot.strategies.approach import ApproachParams
-from robot.strategies.dither import DitheredDam
+from robot.strategies.approach import ApproachParams, approach
+from robot.strategies.base import Strategy
 from robot.strategies.initial_adjustment import (
     AdjustmentMotion,
     InitialAdjustmentGrasp,
+    initial_adjustment,
+    max_advance_tilt_deg,
     tilt_for_advance_deg,
 )
+from robot.success import object_pose
 from transfer import Column, Hand, section_from_height
 
 HAND = Hand()
@@ -31,6 +36,42 @@ def test_tilt_inverts_the_face_position_of_a_box_turning_about_its_far_edge(w, h
     assert tilt_for_advance_deg(w, h, 0.0) == 0.0
 
 
+def _face_advance_mm(w: float, h: float, phi_deg: float) -> float:
+    """Advance of the turned near face at height h, from the face line (independent geometry)."""
+    phi = math.radians(phi_deg)
+    t = (h - w * math.sin(phi)) / math.cos(phi)
+    return w - (w * math.cos(phi) - t * math.sin(phi))
+
+
+@pytest.mark.parametrize("phi_deg", [5.0, 15.0, 26.0, 40.0])
+def test_tilt_is_found_on_the_rising_branch_when_the_push_is_below_the_width(phi_deg):
+    # w = 24, h = 17: the advance rises to asin(17/24) = 45.1 deg, then falls (5.45 mm at 60 deg)
+    w, h = 24.0, 17.0
+    assert _face_advance_mm(w, h, 60.0) < _face_advance_mm(w, h, 45.0)
+    assert tilt_for_advance_deg(w, h, _face_advance_mm(w, h, phi_deg)) == pytest.approx(
+        phi_deg, abs=1e-6)
+
+
+def test_advance_of_5_5mm_on_a_24_by_17_push_is_a_moderate_tilt_not_60_deg():
+    tilt = tilt_for_advance_deg(24.0, 17.0, 5.5)
+    assert tilt == pytest.approx(25.4, abs=0.3)
+    assert _face_advance_mm(24.0, 17.0, tilt) == pytest.approx(5.5, abs=1e-6)
+
+
+@pytest.mark.parametrize("w, h", [(24.0, 17.0), (32.0, 10.0), (16.0, 9.0)])
+def test_advance_beyond_the_maximum_returns_the_tilt_of_the_maximum(w, h):
+    grid = np.linspace(0.0, 60.0, 60001)
+    adv = np.array([_face_advance_mm(w, h, g) for g in grid])
+    phi_max = float(grid[int(np.argmax(adv))])
+    assert max_advance_tilt_deg(w, h) == pytest.approx(phi_max, abs=2e-3)
+    assert tilt_for_advance_deg(w, h, float(adv.max()) + 1.0) == pytest.approx(phi_max, abs=2e-3)
+
+
+def test_push_above_the_width_is_monotonic_up_to_60_deg():
+    assert max_advance_tilt_deg(20.0, 30.0) == 60.0
+    assert tilt_for_advance_deg(20.0, 30.0, 1e3) == pytest.approx(60.0)
+
+
 def test_small_tilt_is_advance_over_height():
     small = tilt_for_advance_deg(30.0, 20.0, 0.2)
     assert small == pytest.approx(math.degrees(0.2 / 20.0), rel=0.02)
@@ -39,19 +80,58 @@ def test_small_tilt_is_advance_over_height():
 def test_parameters_are_checked():
     with pytest.raises(InvalidCommand, match="target_tilt_deg"):
         AdjustmentMotion(target_tilt_deg=50.0, max_tilt_deg=40.0)
+    with pytest.raises(InvalidCommand, match="push_path"):
+        AdjustmentMotion(push_path="sideways")
+    with pytest.raises(InvalidCommand, match="insert_torque_Nm"):
+        AdjustmentMotion(insert_torque_Nm=0.0)
     with pytest.raises(InvalidCommand, match="continuation"):
         InitialAdjustmentGrasp(ApproachParams(32.0), then="fly")
 
 
 def test_adjustment_lets_the_dam_grasp_a_rectangle_that_the_dam_alone_cannot():
-    col = Column.from_mu(section_from_height("rectangle", 32.0), 0.4)
-    plain = simulate(HAND, col, DitheredDam(ApproachParams(32.0)))
-    adj = simulate(HAND, col, InitialAdjustmentGrasp(ApproachParams(32.0), then="dam"))
+    # both with make_plan's parameters for the object, as in the objects sweep (Fig. 5.1 / 5.5)
+    from robot.sweeps.objects import cell_strategy
+
+    col = Column.from_mu(section_from_height("rectangle", 24.0), 0.4)
+    hand = Hand.thesis()
+    _, dam, _ = cell_strategy(col, hand, "dam")
+    chosen, ggs, _ = cell_strategy(col, hand, "ggs")
+    assert chosen == "dam_rotating" and isinstance(ggs, InitialAdjustmentGrasp)
+    plain, adj = simulate(hand, col, dam), simulate(hand, col, ggs)
     assert plain.status == adj.status == "ok"
     assert not plain.success  # Fig. 2.19(b): pushing at the bottom gives no lifting force
     assert adj.success and adj.outcome == "enveloped"
     names = [p.phase for p in adj.phases]
     assert names[:6] == ["open", "descend", "follow", "find_p_top", "rotate", "insert"]
     assert adj.notes["p_top_found"] and adj.notes["adjust_rotated"]
-    # the push stopped near the tilt that opens a 1.2 D_tip gap under the 32 mm face
-    assert adj.notes["adjust_tilt_deg"] == pytest.approx(math.degrees(math.asin(12 / 32)), abs=3)
+    # the push stopped near the tilt that opens a 1.2 D_tip gap under the 24 mm face
+    assert adj.notes["adjust_tilt_deg"] == pytest.approx(math.degrees(math.asin(12 / 24)), abs=3)
+
+
+@dataclass(frozen=True)
+class _AdjustOnly(Strategy):
+    """Approach and initial adjustment only; records the true pose after it (test side)."""
+
+    h_mm: float
+    poses: list
+    name = "adjust_only"
+
+    def run(self, driver, log, /):  # noqa: ANN001, ANN201
+        out = approach(driver, ApproachParams(self.h_mm), log)
+        self.poses.append(object_pose(driver))
+        log.notes["outcome"] = initial_adjustment(driver, out, self.h_mm, AdjustmentMotion(), log)
+        self.poses.append(object_pose(driver))
+
+
+@pytest.mark.parametrize("shape", ["rectangle", "triangle"])
+def test_the_object_really_pivots_and_rests_on_the_inserted_finger(shape):
+    # Fig. 2.20: the object turns about its far bottom edge (it used to slide towards the stop
+    # finger and fall back flat once the pusher left); ground truth from the simulator.
+    poses: list = []
+    res = simulate(HAND, Column.from_mu(section_from_height(shape, 24.0), 0.4),
+                   _AdjustOnly(24.0, poses))
+    adj = res.notes["outcome"]
+    assert adj.rotated and res.notes["adjust_stop_yield_mm"] < 0.5
+    start, end = poses
+    assert abs(start.theta_deg) < 1.0
+    assert abs(end.theta_deg) > 20.0  # still tilted: propped on the fingertip in the gap
