@@ -44,6 +44,7 @@ from robot.strategies.regrasping import (
     tip_ad,
     tip_x_mm,
 )
+from transfer.exceptions import TransferError
 from transfer.flow import FlowDiagram, Measurement, Outcome, Step
 
 StrategyFactory = Callable[[str, float], Strategy]
@@ -329,14 +330,27 @@ def run_flow(
         m = Measurement(outcome=outcome)
         if outcome is not Outcome.SUCCESS and w is None and step.strategy in (
                 "direct", "sliding"):
-            w = measure_widths(driver, h, log, tol_mm=opt.width_tol_mm)
+            try:
+                w = measure_widths(driver, h, log, tol_mm=opt.width_tol_mm)
+            except InvalidCommand as exc:
+                # The width probe is out of reach for this object: W_f, W_t stay unknown.
+                log.notes["widths_unmeasured"] = str(exc)
         if w is not None:
             m = Measurement(w_f_mm=w[0], w_t_mm=w[1], outcome=outcome)
-        step = flow.step(m)
+        try:
+            step = flow.step(m)
+        except TransferError as exc:
+            # The flow diagram cannot decide without a measurement the hand could not make
+            # (e.g. W_f and W_t): the robot gives up, and says why.
+            gave_up = {"strategy": None, "block": None, "reason": f"gave up: {exc}", "done": True}
+            break
+    else:
+        gave_up = None
     meas = {"h_object_mm": h, "w_f_mm": None if w is None else w[0],
             "w_t_mm": None if w is None else w[1]}
+    trace = tuple(_step_dict(s) for s in flow.trace) + ((gave_up,) if gave_up else ())
     return ExecutionResult(bool(attempts and attempts[-1].success), tuple(attempts),
-                           tuple(_step_dict(s) for s in flow.trace), meas, tuple(log.records))
+                           trace, meas, tuple(log.records))
 
 
 def _attempt(driver: HandDriver, factory: StrategyFactory, judge: Judge, step: Step, h: float,

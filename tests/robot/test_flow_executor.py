@@ -114,3 +114,16 @@ def test_a_strategy_that_cannot_continue_is_a_failed_attempt_not_a_crash():
     assert not attempt.success
     assert attempt.outcome == "on_table"
     assert "out of reach" in attempt.notes["aborted"]
+
+
+def test_flow_gives_up_with_a_reason_when_the_width_probe_is_out_of_reach():
+    """An 80 mm hexagon: the direct grasp fails, the W_f/W_t probe posture is out of reach, so the
+    flow diagram cannot choose the next block; the run ends as a failure with the reason in the
+    trace (it used to abort with an exception)."""
+    from robot.replay import ReplayOptions, replay
+    from transfer.plan import make_plan
+
+    col = Column.from_mu(section_from_height("hexagon", 80.0), 0.4)
+    res = replay(make_plan(col, Hand.thesis()), options=ReplayOptions(max_sim_s=40.0))
+    assert res["status"] == "ok" and not res["success"]
+    assert res["trace"][-1]["reason"].startswith("gave up: W_f and W_t are needed")
