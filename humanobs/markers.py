@@ -74,7 +74,10 @@ class TrackerOptions:
             prediction is held. A marker lost right after a jerk (its last frame-to-frame step
             differs from the one before by more than half of ``search_radius_px``) is held from
             the first unseen frame: a velocity from one jittery frame, extrapolated further,
-            carried lost finger markers onto their neighbours' dots (issue 2).
+            carried lost finger markers onto their neighbours' dots (issue 2). Markers lost in
+            the same frame are held likewise: losing several at once points to a common motion
+            change (a finger reversing) that their last velocities cannot show; extrapolated,
+            they carried index_tip onto index_dip's dot.
         exclusion_px: A marker being re-acquired may not take a blob closer than this [px] to a
             tracked marker's position; default ``2 * (largest learned marker radius) + 2``.
     """

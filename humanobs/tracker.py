@@ -78,6 +78,8 @@ class Tracker:
         self.vel = np.zeros((m, 2))
         self.vel_prev = np.zeros((m, 2))  # the velocity one tracked frame earlier
         self.gap = np.zeros(m, dtype=np.int64)
+        # Lost in the same frame as another marker: its prediction is held (see step()).
+        self.hold = np.zeros(m, dtype=bool)
         self.colour = np.empty((m, 3), np.float32)
         self.radius = np.empty(m)
         self.kernel = np.empty(m, dtype=np.int64)
@@ -162,7 +164,7 @@ class Tracker:
         steps = np.minimum(self.gap + 1, opt.max_extrapolate_frames)
         # A marker lost right after a jerk: its last velocity is not to be trusted further.
         jerk = np.hypot(*(self.vel - self.vel_prev).T) > 0.5 * opt.search_radius_px
-        steps = np.where((self.gap > 0) & jerk, np.minimum(steps, 1), steps)
+        steps = np.where((self.gap > 0) & (jerk | self.hold), np.minimum(steps, 1), steps)
         pred = self.pos + self.vel * steps[:, None]
         search = np.minimum(opt.search_radius_px + opt.search_growth_px * self.gap,
                             opt.max_search_radius_px)
@@ -213,6 +215,12 @@ class Tracker:
                 a = opt.adapt_rate
                 self.mass[seen] = (1 - a) * self.mass[seen] + a * cmass[c]
         seen_mask = assigned >= 0
+        # Markers lost together (e.g. a finger reversing): a common motion change their last
+        # velocity does not show, since the frame of the loss has no measurement.
+        new_lost = (self.gap == 0) & ~seen_mask
+        self.hold[seen_mask] = False
+        if np.count_nonzero(new_lost) >= 2:
+            self.hold[new_lost] = True
         self.gap[seen_mask] = 0
         self.gap[~seen_mask] += 1
         return out

@@ -402,7 +402,10 @@ def test_rim_marker_at_the_edge_of_a_small_object_is_found_at_frame_0(tmp_path):
 
 def test_finger_markers_lost_after_a_jerk_are_not_swapped(tmp_path):
     """A one-frame jerk of the index chain (frame 84) loses index_pip/dip/tip; extrapolating that
-    jerk's velocity for 3 frames used to carry index_pip onto index_tip's dot (issue 2)."""
+    jerk's velocity for 3 frames used to carry index_pip onto index_tip's dot (issue 2). The
+    chain then reverses (frame 85) and index_dip/tip are lost together; extrapolating their stale
+    velocities carried index_tip onto index_dip's dot at frame 87 (markers lost together are now
+    held)."""
     synth = pytest.importorskip("humanobs.synth")
     import pandas as pd
 
@@ -418,10 +421,10 @@ def test_finger_markers_lost_after_a_jerk_are_not_swapped(tmp_path):
     txy = np.full(track.xy_px.shape, np.nan)
     f, m = truth["frame"].to_numpy(), truth["marker"].map(names.index).to_numpy()
     txy[f, m, 0], txy[f, m, 1] = truth["x_px"], truth["y_px"]
-    # (index_tip is still wrong in the last frame: a known weakness, see issue 2)
-    for name in ("index_pip", "index_dip"):
+    for name in ("index_pip", "index_dip", "index_tip"):
         k = names.index(name)
         seen = track.visible[:, k]
         own = np.hypot(*(track.xy_px[seen, k] - txy[seen, k]).T)
         assert own.max() < 3.0, name  # never on another marker's dot
-    assert track.visible[80:, names.index("index_pip")].mean() > 0.9
+    for name in ("index_pip", "index_dip", "index_tip"):
+        assert track.visible[80:, names.index(name)].mean() > 0.9, name
