@@ -249,11 +249,13 @@ def dot_cores(
     comp: Components,
     c: int,
     radius_px: float,
+    *,
+    level: float = 0.8,
 ) -> list[tuple[float, float, float]]:
-    """Dot cores (coverage > 0.8, round, dot-sized) inside component ``c``.
+    """Dot cores (coverage > ``level``, round, dot-sized) inside component ``c``.
 
     Returns ``[(x, y, area_px), ...]`` in map coordinates: the centroid of each core weighted by
-    its coverage above 0.8.
+    its coverage above ``level``.
     """
     x0, x1 = int(comp.x0[c]) - 1, int(comp.x1[c]) + 2
     y0, y1 = int(comp.y0[c]) - 1, int(comp.y1[c]) + 2
@@ -261,7 +263,7 @@ def dot_cores(
     d = dist[y0:y1, x0:x1].astype(np.float32)
     b = background_half[gy >> 1, gx >> 1].astype(np.float32)
     alpha = np.where(b > 0, 1.0 - d / np.maximum(b, 1.0), 0.0)
-    cores = components(alpha > 0.8)
+    cores = components(alpha > level)
     a_min, a_max = 0.2 * np.pi * radius_px**2, 1.2 * np.pi * (radius_px + 0.3) ** 2
     out = []
     for k in range(len(cores)):
@@ -272,7 +274,7 @@ def dot_cores(
                 and max(bw, bh) <= 1.5 * min(bw, bh)):
             continue
         sl = (slice(cores.y0[k], cores.y1[k] + 1), slice(cores.x0[k], cores.x1[k] + 1))
-        wts = np.maximum(alpha[sl] - 0.8, 0.0) + 1e-3 * (alpha[sl] > 0.8)
+        wts = np.maximum(alpha[sl] - level, 0.0) + 1e-3 * (alpha[sl] > level)
         mass = float(wts.sum())
         out.append((float((wts * gx[sl]).sum() / mass), float((wts * gy[sl]).sum() / mass), area))
     return out

@@ -35,6 +35,10 @@ if TYPE_CHECKING:
 __all__ = ["Tracker"]
 
 _INFEASIBLE = 1e12
+#: Integrated coverage (relative to the marker's) above which a blob may be two merged dots.
+_HEAVY_RATIO = 1.35
+#: Core levels (coverage) tried in turn to split such a blob into its dots.
+_HEAVY_CORE_LEVELS = (0.8, 0.85, 0.9)
 
 
 def _window(
@@ -345,6 +349,35 @@ class Tracker:
             dist, background, comp.cx[sel], comp.cy[sel], self.disks[owner[sel]],
             self.w0[owner[sel]],
         )
+        # A kept component carrying clearly more than one dot's coverage is two dots merged (two
+        # markers passing each other): if it holds two dot cores, those replace it, since its
+        # centroid lies between the dots and would carry one marker onto the other's dot.
+        heavy = mass > _HEAVY_RATIO * self.mass[owner[sel]]
+        if heavy.any():
+            drop = np.zeros(sel.size, bool)
+            for k in np.flatnonzero(heavy):
+                c = int(sel[k])
+                rc = float(r[c])
+                # The overlap of two dots joins their cores at 0.8: raise the level until they part.
+                for level in _HEAVY_CORE_LEVELS:
+                    cores = dot_cores(dist, background, comp, c, rc, level=level)
+                    if len(cores) >= 2:
+                        break
+                if len(cores) < 2:
+                    # Not separable: if it lies within another marker's gate too, it is most
+                    # likely both dots and its centroid belongs to neither; nobody takes it.
+                    gx_k = bx[k] + (x0[j[c]] - margin)
+                    gy_k = by[k] + (y0[j[c]] - tops[j[c]])
+                    d_other = np.hypot(pred[:, 0] - gx_k, pred[:, 1] - gy_k)
+                    d_other[owner[c]] = np.inf
+                    drop[k] = bool((d_other <= search).any())
+                    continue
+                drop[k] = True
+                # Each dot's share of the blob's coverage (the cores shrink with the level).
+                mass_c = float(mass[k]) / len(cores)
+                for x, y, _ in cores:
+                    split.append((x, y, mass_c, c))
+            bx, by, mass, sel = bx[~drop], by[~drop], mass[~drop], sel[~drop]
         if split:
             parts_arr = np.asarray(split)
             bx = np.concatenate([bx, parts_arr[:, 0]])

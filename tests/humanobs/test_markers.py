@@ -428,3 +428,32 @@ def test_finger_markers_lost_after_a_jerk_are_not_swapped(tmp_path):
         assert own.max() < 3.0, name  # never on another marker's dot
     for name in ("index_pip", "index_dip", "index_tip"):
         assert track.visible[80:, names.index(name)].mean() > 0.9, name
+
+
+def test_marker_resting_against_a_static_one_and_leaving_is_not_swapped():
+    """A dot comes to rest 5 px from a static one (they merge into one blob) and leaves again.
+
+    The merged blob's centroid lies between the dots; taken as one marker it carried that marker
+    off with the leaving dot and left the other on the static dot (dam_005: index_mcp and
+    thumb_mp swapped). Tracked positions must stay on their own dots; while merged, the markers
+    may be reported not visible.
+    """
+    n = 60
+    t = np.arange(n, dtype=float)
+    # b: 180 -> 155 in 20 frames, rests for 20 frames, goes back in 20 frames
+    u = np.clip(np.minimum(t / 20.0, (n - 1 - t) / 19.0), 0.0, 1.0)
+    a = np.column_stack([np.full(n, 150.0), np.full(n, 100.0)])
+    # resting 5 px from a (dots of radius 3.5 px overlap), on the line from (180, 97) to a
+    rest = a[0] + 5.0 * np.array([30.0, -3.0]) / math.hypot(30.0, -3.0)
+    b = np.column_stack([180.0 + (rest[0] - 180.0) * u, 97.0 + (rest[1] - 97.0) * u])
+    c = np.column_stack([60 + 10 * np.sin(t / 8.0), np.full(n, 180.0)])
+    centres = np.stack([a, b, c], axis=1)
+    scene = R.Scene(R.textured_background(W, H, seed=4), centres, np.array([3.5, 3.5, 3.5]),
+                    np.array([R.WHITE] * 3))
+    track = track_markers(R.render(scene, noise_sigma=2.0, blur_sigma=0.6),
+                          _init(scene, (0.5, 0.5)), fps=30.0, width_px=W, height_px=H)
+    err = np.hypot(*(track.xy_px - scene.centres).transpose(2, 0, 1))
+    vis = track.visible
+    assert err[vis].max() < 1.0
+    assert vis[:12].all() and vis[-8:].all()  # seen whenever the dots are apart
+    assert vis[:, 2].all()
