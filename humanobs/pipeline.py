@@ -183,7 +183,7 @@ def _run(spec: TrialSpec, trial_dir: Path, options: AnalyzeOptions) -> dict[str,
     if spec.video.stat().st_size == 0:
         raise VideoError(f"{spec.video}: video file is empty (0 bytes)")
     try:
-        info = probe_video(spec.video)
+        info = probe_video(spec.video, verify_last=False)  # the stream checks the count
     except VideoError as exc:
         raise VideoError(_prefix(spec.video, str(exc))) from None
     try:

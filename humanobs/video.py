@@ -42,6 +42,9 @@ class VideoInfo:
         width_px: Frame width [px].
         height_px: Frame height [px].
         fourcc: Four-character codec code as reported by the decoder (e.g. ``"MJPG"``, ``"FMP4"``).
+        verified: Whether ``n_frames`` was checked by decoding the last frame (or by counting);
+            if not, it is the container's count and :func:`iter_frames` checks it while
+            streaming (same tolerance as the probe).
     """
 
     path: Path
@@ -50,6 +53,7 @@ class VideoInfo:
     width_px: int
     height_px: int
     fourcc: str
+    verified: bool = True
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.fps) and self.fps > 0):
@@ -95,7 +99,7 @@ def _count_frames(cap: cv2.VideoCapture) -> int:
     return n
 
 
-def probe_video(path: str | Path, /) -> VideoInfo:
+def probe_video(path: str | Path, /, *, verify_last: bool = True) -> VideoInfo:
     """Open a video and check that it can be decoded from its first to its last frame.
 
     The frame count comes from the container; the first frame and the last frame are decoded to
@@ -104,6 +108,10 @@ def probe_video(path: str | Path, /) -> VideoInfo:
 
     Args:
         path: The video file.
+        verify_last: Seek to and decode the last frame (costs a seek, about 10 ms for a short
+            MJPG clip, more for inter-frame codecs). ``False`` trusts the container's count
+            and leaves the check to :func:`iter_frames`, which decodes every frame anyway (the
+            result has ``verified=False``).
 
     Returns:
         The video's properties.
@@ -134,13 +142,16 @@ def probe_video(path: str | Path, /) -> VideoInfo:
         last_ok = False
         if n_header == 1:
             last_ok = True
+        elif n_header > 1 and not verify_last:
+            return VideoInfo(path=path, fps=fps, n_frames=n_header, width_px=width_px,
+                             height_px=height_px, fourcc=fourcc, verified=False)
         elif n_header > 1:
             cap.set(cv2.CAP_PROP_POS_FRAMES, n_header - 1)
             ok, _ = cap.read()
             last_ok = bool(ok)
         if not last_ok:
             n_frames = _count_frames(cap)
-            if n_header > 0 and n_frames < n_header - max(2, math.ceil(0.01 * n_header)):
+            if n_header > 0 and n_frames < n_header - _count_slack(n_header):
                 raise VideoError(
                     f"{path}: truncated or corrupt video: the header announces {n_header} frames "
                     f"but only {n_frames} can be decoded"
@@ -197,7 +208,7 @@ class _Failure:
 
 
 def _decode_worker(
-    path: Path, n_expected: int, out: queue.Queue, stop: threading.Event
+    path: Path, n_expected: int, slack: int, out: queue.Queue, stop: threading.Event
 ) -> None:
     def put(item: object) -> bool:
         while not stop.is_set():
@@ -221,11 +232,13 @@ def _decode_worker(
                 return
         if stop.is_set():
             return
-        if n < n_expected:
+        if n < n_expected - slack:
             put(_Failure(VideoError(
                 f"{path}: decoding failed at frame {n} of {n_expected} (truncated or corrupt video)"
             )))
             return
+        if n < n_expected:
+            _log.warning("%s: header announces %d frames, %d decodable", path, n_expected, n)
         put(_END)
     except BaseException as exc:  # noqa: BLE001 - handed to the consumer, re-raised there
         put(_Failure(exc))
@@ -266,15 +279,22 @@ def iter_frames(
         raise VideoError(f"`info` must be a VideoInfo from probe_video or None, got {info!r}")
     elif info.path.resolve() != path.resolve():
         raise VideoError(f"`info` describes {info.path}, not {path}")
-    return _stream(path, info.n_frames, prefetch)
+    # An unverified count is the container's: tolerate the probe's slack (see probe_video).
+    slack = 0 if info.verified else _count_slack(info.n_frames)
+    return _stream(path, info.n_frames, slack, prefetch)
 
 
-def _stream(path: Path, n_frames: int, prefetch: int) -> Iterator[np.ndarray]:
+def _count_slack(n_header: int) -> int:
+    """Frames a container's count may over-announce before the file counts as truncated."""
+    return max(2, math.ceil(0.01 * n_header))
+
+
+def _stream(path: Path, n_frames: int, slack: int, prefetch: int) -> Iterator[np.ndarray]:
     frames: queue.Queue = queue.Queue(maxsize=prefetch)
     stop = threading.Event()
     worker = threading.Thread(
         target=_decode_worker,
-        args=(path, n_frames, frames, stop),
+        args=(path, n_frames, slack, frames, stop),
         name=f"decode:{path.name}",
         daemon=True,
     )

@@ -74,6 +74,23 @@ def test_probe_truncated_mp4(tmp_path):
         probe_video(cut)
 
 
+@pytest.mark.parametrize("suffix", [".avi", ".mp4"])
+def test_light_probe_leaves_the_truncation_check_to_the_stream(tmp_path, suffix):
+    path = _write(tmp_path / f"full{suffix}", 40)
+    info = probe_video(path, verify_last=False)
+    assert (info.n_frames, info.verified) == (40, False)
+    assert len(list(iter_frames(path, info=info))) == 40
+    cut = tmp_path / f"cut{suffix}"
+    data = path.read_bytes()
+    cut.write_bytes(data[: len(data) // 2])
+    try:
+        info = probe_video(cut, verify_last=False)
+    except VideoError:
+        return  # nothing readable left (mp4 index at the end): reported by the probe
+    with pytest.raises(VideoError, match=r"cut\..*truncated or corrupt"):
+        list(iter_frames(cut, info=info))
+
+
 def test_iter_frames_streams_all_frames_in_order(tmp_path):
     path = _write(tmp_path / "v.avi", 17)
     frames = list(iter_frames(path, prefetch=2))
