@@ -175,11 +175,32 @@ def noise_sigma(image: np.ndarray, /) -> float:
     Immerkaer's Laplacian-difference estimator with a median absolute deviation, so edges and
     texture hardly matter.
     """
-    kernel = np.array([[1, -2, 1], [-2, 4, -2], [1, -2, 1]], np.float32)
-    resp = cv2.filter2D(image.astype(np.float32), -1, kernel, borderType=cv2.BORDER_REFLECT)
-    resp = resp[1:-1, 1:-1].ravel()
+    if image.dtype == np.uint8:
+        # Integer responses (|r| <= 16 * 255): the exact median from a histogram, several times
+        # faster than sorting a frame's worth of floats.
+        kernel = _IMMERKAER.astype(np.int16)
+        resp = cv2.filter2D(image, cv2.CV_16S, kernel, borderType=cv2.BORDER_REFLECT)
+        counts = np.bincount(np.abs(resp[1:-1, 1:-1]).ravel())
+        median = np.float32(_median_from_counts(counts))  # float32 like the branch below
+    else:
+        resp = cv2.filter2D(image.astype(np.float32), -1, _IMMERKAER,
+                            borderType=cv2.BORDER_REFLECT)
+        median = np.median(np.abs(resp[1:-1, 1:-1]))
     # For white noise the response has std 6 sigma; MAD -> std for a normal distribution.
-    return float(1.4826 * np.median(np.abs(resp)) / 6.0)
+    return float(1.4826 * median / 6.0)
+
+
+_IMMERKAER = np.array([[1, -2, 1], [-2, 4, -2], [1, -2, 1]], np.float32)
+
+
+def _median_from_counts(counts: np.ndarray, /) -> float:
+    """Median of the non-negative integers whose histogram is ``counts`` (as ``np.median``:
+    the mean of the two middle values for an even count)."""
+    n = int(counts.sum())
+    cum = np.cumsum(counts)
+    lo = int(np.searchsorted(cum, (n - 1) // 2 + 1))
+    hi = int(np.searchsorted(cum, n // 2 + 1))
+    return 0.5 * (lo + hi)
 
 
 def refine_centroids(
