@@ -14,6 +14,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 
@@ -54,10 +55,54 @@ def write_json(path: str | Path, obj: Any, /) -> None:
 
 
 def write_csv(path: str | Path, frame: pd.DataFrame, /, **kwargs: Any) -> None:
-    """Write a DataFrame as CSV atomically (``index=False`` unless given)."""
+    """Write a DataFrame as CSV atomically (``index=False`` unless given).
+
+    Without other options, frames of plain numeric, boolean and string columns are written by a
+    fast path that gives exactly the bytes of ``frame.to_csv(index=False)`` in about half the
+    time (per-trial outputs of ``analyze`` are written for every trial); anything else goes to
+    pandas.
+    """
     kwargs.setdefault("index", False)
+    text = _plain_csv(frame) if kwargs == {"index": False} else None
     with atomic_path(path) as tmp:
-        frame.to_csv(tmp, **kwargs)
+        if text is not None:
+            tmp.write_text(text, encoding="utf-8")
+        else:
+            frame.to_csv(tmp, **kwargs)
+
+
+_NEEDS_QUOTES = frozenset(',"\r\n')
+
+
+def _plain_field(value: object) -> bool:
+    return isinstance(value, str) and value != "" and not (_NEEDS_QUOTES & set(value))
+
+
+def _plain_csv(frame: pd.DataFrame) -> str | None:
+    """``frame.to_csv(index=False)`` for float64/integer/bool/string columns, else None.
+
+    Floats are written as ``repr`` (NaN as an empty field), as pandas does; strings that would
+    need quoting, empty strings and other objects fall back to pandas.
+    """
+    names = [str(c) for c in frame.columns]
+    if frame.shape[1] < 2 or not all(_plain_field(n) for n in names):
+        return None
+    columns: list[list[str]] = []
+    for _, series in frame.items():
+        kind = series.dtype.kind if isinstance(series.dtype, np.dtype) else None
+        if kind == "f" and series.dtype == np.float64:
+            columns.append(["" if x != x else repr(x) for x in series.to_numpy().tolist()])
+        elif kind in ("i", "u", "b"):
+            columns.append(list(map(str, series.to_numpy().tolist())))
+        elif kind == "O" or isinstance(series.dtype, pd.StringDtype):
+            values = series.to_numpy(dtype=object, na_value=None).tolist()
+            if not all(v is None or _plain_field(v) for v in values):
+                return None
+            columns.append(["" if v is None else v for v in values])
+        else:
+            return None
+    rows = map(",".join, zip(*columns, strict=True))
+    return ",".join(names) + "\n" + "".join(r + "\n" for r in rows)
 
 
 def write_with(path: str | Path, writer: Callable[[Path], None], /) -> None:
