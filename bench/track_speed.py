@@ -24,6 +24,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from statistics import median
 
 _CHILD = r"""
 import resource, sys, time
@@ -131,6 +132,7 @@ def main() -> int:
     parser.add_argument("--duration", type=float, default=4.0, help="motion length [s]")
     parser.add_argument("--scale", type=float, default=10.0, help="length factor of the long one")
     parser.add_argument("--out", type=Path, default=None, help="keep the videos here")
+    parser.add_argument("--rounds", type=int, default=5, help="interleaved measurement rounds")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         root = args.out or Path(tmp)
@@ -142,16 +144,26 @@ def main() -> int:
         for trial in trials:
             video = next((root / "videos").glob(f"{trial}.*"))
             _decode_fps(video)  # warm-up (imports, file cache)
-            n, decode = _decode_fps(video)
-            analyze, how = _analyze_fps(root, trial)
+            _analyze_fps(root, trial)
+            # Interleaved rounds: each ratio compares a decode and an analyze run made one after
+            # the other, so a load change on the machine hits both; the median is reported.
+            decode, analyze, ratio = [], [], []
+            for _ in range(args.rounds):
+                n, d = _decode_fps(video)
+                a, how = _analyze_fps(root, trial)
+                decode.append(d)
+                analyze.append(a)
+                ratio.append(a / d)
             track = _track_only_fps(root, trial) if trial == "short" else float("nan")
-            print(f"{trial} video: {n} frames 640x480 MJPG, 10 markers")
-            print(f"  decode-only                   {decode:8.0f} frames/s")
-            print(f"  analyze ({how})       {analyze:8.0f} frames/s   analyze/decode = "
-                  f"{analyze / decode:.2f} (target >= 0.6)")
+            print(f"{trial} video: {n} frames 640x480 MJPG, 10 markers "
+                  f"(median of {args.rounds} interleaved rounds)")
+            print(f"  decode-only                   {median(decode):8.0f} frames/s")
+            print(f"  analyze ({how})       {median(analyze):8.0f} frames/s   analyze/decode = "
+                  f"{median(ratio):.2f} (rounds {min(ratio):.2f}-{max(ratio):.2f}; "
+                  "target >= 0.6)")
             if trial == "short":
                 print(f"  track-only (frames in memory) {track:8.0f} frames/s   "
-                      f"track/decode = {track / decode:.2f}")
+                      f"track/decode = {track / median(decode):.2f}")
         print("peak memory (peak RSS of a fresh process):")
         for trial in trials:
             nd, _, rss_d = _child("decode", root, trial)

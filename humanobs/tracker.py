@@ -406,7 +406,9 @@ class Tracker:
         diff = cxy[:, None, :] - cxy[None, :, :]
         d2 = np.einsum("ijk,ijk->ij", diff, diff)
         close = d2 < np.minimum(tol[:, None], tol[None, :]) ** 2
-        first, second = np.nonzero(np.triu(close, 1))
+        first, second = np.nonzero(close)
+        upper = first < second
+        first, second = first[upper], second[upper]
         if first.size == 0:  # every candidate is its own blob
             return np.arange(n)
         # union-find over the few close pairs; a group's root is its smallest member
