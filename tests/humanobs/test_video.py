@@ -56,21 +56,16 @@ def test_probe_zero_frames(tmp_path):
         probe_video(path)
 
 
-def test_probe_truncated(tmp_path):
-    path = _write(tmp_path / "full.avi", 40)
+@pytest.mark.parametrize(("suffix", "message"), [
+    (".avi", r"cut\.avi.*truncated or corrupt"),
+    (".mp4", r"cut\.mp4"),  # the mp4 index is at the end: "cannot open" or "truncated"
+])
+def test_probe_truncated(tmp_path, suffix, message):
+    path = _write(tmp_path / f"full{suffix}", 40)
     data = path.read_bytes()
-    cut = tmp_path / "cut.avi"
+    cut = tmp_path / f"cut{suffix}"
     cut.write_bytes(data[: len(data) // 2])
-    with pytest.raises(VideoError, match=r"cut\.avi.*truncated or corrupt"):
-        probe_video(cut)
-
-
-def test_probe_truncated_mp4(tmp_path):
-    path = _write(tmp_path / "full.mp4", 40)
-    data = path.read_bytes()
-    cut = tmp_path / "cut.mp4"
-    cut.write_bytes(data[: len(data) // 2])
-    with pytest.raises(VideoError, match=r"cut\.mp4"):
+    with pytest.raises(VideoError, match=message):
         probe_video(cut)
 
 
