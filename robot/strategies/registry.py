@@ -9,11 +9,14 @@ from robot.strategies.approach import ApproachParams
 from robot.strategies.base import Strategy
 from robot.strategies.dam import DamGrasp
 from robot.strategies.direct import DirectGrasp
+from robot.strategies.regrasping import RegraspingGrasp
 from robot.strategies.rolling import RollingGrasp
 from robot.strategies.sliding import SlidingGrasp
 from transfer.column import Column
 
-STRATEGY_NAMES: tuple[str, ...] = ("direct", "sliding", "dam", "rolling")
+STRATEGY_NAMES: tuple[str, ...] = (
+    "direct", "sliding", "dam", "rolling", "regrasping", "regrasping_rolling",
+)
 
 
 def make_strategy(
@@ -34,7 +37,8 @@ def make_strategy(
         column: The object (its height sets the approach; its mass the torque normalisation unless
             ``mass_kg`` is given).
         tau_norm: Normalised torques (tau_1/(m_B g l_1), tau_2/(m_B g l_2)[, ...]); default (2,
-        1.5).
+            1.5), for the regrasping grasps the plan's (20, 10, 10) (the object hangs from the
+            hooking fingers and must be drawn up to the palm).
         k_theta_Nm_per_rad: DAM only: k_theta [N m/rad] (default 0.1).
         delta_theta_p_deg: DAM only: delta_theta_p [deg] (default 65: 15 -> 80 deg).
         mass_kg: Mass used for the normalisation [kg]; default ``column.mass_kg``.
@@ -49,7 +53,10 @@ def make_strategy(
             f"k_theta / delta_theta_p apply to the 'dam' strategy only, not {name!r}"
         )
     m = column.mass_kg if mass_kg is None else mass_kg
-    tn = (2.0, 1.5) if tau_norm is None else tuple(float(t) for t in tau_norm)
+    if tau_norm is not None:
+        tn = tuple(float(t) for t in tau_norm)
+    else:
+        tn = (20.0, 10.0, 10.0) if name.startswith("regrasping") else (2.0, 1.5)
     if name == "direct":
         return DirectGrasp(tau_norm=tn, mass_kg=m)
     ap = ApproachParams(h_object_mm=column.h_object_mm)
@@ -57,6 +64,8 @@ def make_strategy(
         return SlidingGrasp(ap, tau_norm=tn, mass_kg=m)
     if name == "rolling":
         return RollingGrasp(ap, tau_norm=tn, mass_kg=m)
+    if name.startswith("regrasping"):
+        return RegraspingGrasp(ap, rolling=name == "regrasping_rolling", tau_norm=tn, mass_kg=m)
     kw: dict[str, float] = {}
     if k_theta_Nm_per_rad is not None:
         kw["k_theta_Nm_per_rad"] = k_theta_Nm_per_rad

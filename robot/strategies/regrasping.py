@@ -1,38 +1,37 @@
-"""Regrasping-based grasp (groups C_1 / C_2, Sec. 2.3.4, Fig. 2.18) and the fingertip motions it
-shares with the initial adjustment motion.
+"""Regrasping-based grasp (groups C_1 / C_2, Sec. 2.3.4, Fig. 2.18).
 
 For an object too small for a fingertip to get under it (``d_robot < pi D_tip / L_r``):
 
 1. ``approach`` (open, descend, follow: every fingertip on the table, touching the object).
-2. ``pick_up``: the left finger and one right finger pinch the object between their tips (each tip
-   pushed ``squeeze_mm`` further in under position control) and the hand rises by ``lift_mm``
-   (about one fingertip diameter), Fig. 2.18(a).
-3. ``hook``: the remaining finger slides its tip along the table under the object's near half,
-   Fig. 2.18(b).
-4. ``release``: the pinching fingers open; the object comes down on the hooking fingertip and the
-   table, so there is a gap under it, Fig. 2.18(c).
-5. ``swing``: the left finger swings out and both released fingertips go down to the table, so they
-   do not interfere while closing, Fig. 2.18(d).
-6. ``insert``: both released fingertips move in along the table into the gap, Fig. 2.18(e).
-7. ``rolling`` (C_2 only): the right fingers flex under a larger torque while the left finger holds
-   still as a support, so the object rolls over the left finger towards the palm instead of having
-   to slide (the friction is too large for sliding).
+2. ``pick_up``: the single finger (finger 0) pinches the object against the pair (fingers 1 and
+   2, each at half the force, so the pinch has no twisting couple about the vertical: finger 0
+   lies in the plane between them); every tip is pushed ``squeeze_mm`` past contact on
+   set-points, the hand rises by about one fingertip diameter and the pinched tips carry the
+   object up to ``carry_depth_mm`` below the base joints, where the fingers are flexed enough
+   for their distal links to pass under it (Fig. 2.18(a)).
+3. ``hook``: the pair swings round under the object's near half (``hook_deg`` below the
+   horizontal, distal joints at ``hook_distal_deg``) while finger 0 keeps pressing (Fig. 2.18(b)).
+4. ``release``: finger 0 backs off to the contact plus a clearance; the object settles on the
+   hooking pair (Fig. 2.18(c)).
+5. ``swing``: finger 0 swings round the object at that clearance (Fig. 2.18(d)).
+6. ``insert``: finger 0 moves in under the object until contact (Fig. 2.18(e)).
+7. ``rolling`` (C_2 only): the pair flexes under a larger torque while finger 0 holds still as a
+   support, so the object rolls towards the palm instead of having to slide (the friction is too
+   large for sliding).
 8. ``grasp``: constant torque control envelops the object, Fig. 2.18(f); ``table_down`` checks it.
 
-Every decision uses encoders, joint torques and the slider positions only. Fingertip motions use
-the finger-plane coordinates of :mod:`robot.strategies.planar` (``a`` outwards from the base joint,
-``d`` below the base joints' plane [mm]) and keep the distal joint at its current angle.
+Every decision uses encoders, joint torques and the slider positions only; the motions are in
+:mod:`robot.strategies.tips`.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
-from robot.driver import HandDriver, PositionCommand
+from robot.driver import HandDriver
 from robot.exceptions import InvalidCommand
 from robot.strategies.approach import ApproachOutcome, ApproachParams, approach
 from robot.strategies.base import (
@@ -45,143 +44,23 @@ from robot.strategies.base import (
     normalised_torques_Nm,
     wait_settled,
 )
-from robot.strategies.planar import ik_tip_fixed_distal, tip_position_ad
 from robot.strategies.sliding import ReleaseCheck, check_tau_norm
 
-
-# ------------------------------------------------------------------------ fingertip motions
-def tip_ad(driver: HandDriver, finger: int, /) -> tuple[float, float]:
-    """Fingertip centre (a, d) [mm] of ``finger`` from its encoders."""
-    f = driver.hand.fingers[finger]
-    return tip_position_ad(f, driver.joint_angles_rad()[finger, : f.n_joints])
-
-
-def tip_x_mm(driver: HandDriver, finger: int, /) -> float:
-    """Fingertip centre x [mm] (palm frame) from the encoders."""
-    f = driver.hand.fingers[finger]
-    return f.base_x_mm + f.side * tip_ad(driver, finger)[0]
-
-
-def a_of_x(driver: HandDriver, finger: int, x_mm: float, /) -> float:
-    """Finger-plane ``a`` [mm] of the palm-frame position ``x_mm``."""
-    f = driver.hand.fingers[finger]
-    return f.side * (x_mm - f.base_x_mm)
-
-
-def table_depth_mm(driver: HandDriver, table_z_mm: float, /) -> float:
-    """Depth ``d`` [mm] of a fingertip centre that touches a table at height ``table_z_mm``."""
-    return driver.hand_z_mm() - table_z_mm - driver.hand.r_tip_mm
-
-
-def fingers_on_side(driver: HandDriver, side: int, /) -> list[int]:
-    """Indices of the fingers with ``Finger.side == side``."""
-    return [i for i, f in enumerate(driver.hand.fingers) if f.side == side]
-
-
-def move_tips(
-    driver: HandDriver,
-    targets: Mapping[int, tuple[float, float]],
-    /,
-    *,
-    speed_mm_per_s: float,
-    contact_torque_Nm: float | None = None,
-    stop: Callable[[], bool] | None = None,
-) -> dict[int, bool]:
-    """Move fingertips along straight lines in (a, d) to ``targets`` under position control.
-
-    Args:
-        driver: The hand.
-        targets: finger -> target (a, d) [mm]; the distal joint keeps its current angle.
-        speed_mm_per_s: Fingertip speed [mm/s].
-        contact_torque_Nm: If given, a finger stops (holding its position) as soon as one of its
-            joint torques departs from its value at the start by more than this [N m].
-        stop: Optional condition checked every period; True ends every motion at once.
-
-    Returns:
-        finger -> True if it stopped on a contact (or ``stop``), False if it reached its target or
-        the target was out of reach.
-    """
-    check_positive("speed_mm_per_s", speed_mm_per_s)
-    hand = driver.hand
-    q0 = driver.joint_angles_rad()
-    tau0 = driver.joint_torques_Nm()
-    start = {i: tip_ad(driver, i) for i in targets}
-    last = {i: float(q0[i, hand.fingers[i].n_joints - 1]) for i in targets}
-    length = max(math.dist(start[i], targets[i]) for i in targets) if targets else 0.0
-    n = max(1, math.ceil(length / (speed_mm_per_s * driver.control_period_s)))
-    active = dict.fromkeys(targets, True)
-    hit = dict.fromkeys(targets, False)
-    for k in range(1, n + 1):
-        if stop is not None and stop():
-            for i in targets:
-                if active[i]:
-                    hit[i] = True
-                    hold_position(driver, i)
-            return hit
-        tau = driver.joint_torques_Nm()
-        for i in targets:
-            if not active[i]:
-                continue
-            if contact_torque_Nm is not None and float(
-                np.nanmax(np.abs(tau[i] - tau0[i]))
-            ) > contact_torque_Nm:
-                active[i], hit[i] = False, True
-                hold_position(driver, i)
-                continue
-            s = k / n
-            a = start[i][0] + s * (targets[i][0] - start[i][0])
-            d = start[i][1] + s * (targets[i][1] - start[i][1])
-            try:
-                q1, q2 = ik_tip_fixed_distal(hand.fingers[i], a, d, theta_last_rad=last[i])
-            except InvalidCommand:
-                active[i] = False
-                continue
-            driver.command(i, 0, PositionCommand(q1))
-            driver.command(i, 1, PositionCommand(q2))
-        if not any(active.values()):
-            break
-        driver.wait(driver.control_period_s)
-    driver.wait(0.05)
-    return hit
-
-
-def move_hand_to(driver: HandDriver, z_mm: float, /, *, speed_mm_per_s: float) -> None:
-    """Move the hand mount to ``z_mm`` and wait until it is there (encoder within 0.5 mm)."""
-    from robot.strategies.base import wait_until
-
-    driver.move_hand(z_mm, speed_mm_per_s=speed_mm_per_s)
-    wait_until(
-        driver,
-        lambda: abs(driver.hand_z_mm() - z_mm) < 0.5,
-        timeout_s=abs(driver.hand_z_mm() - z_mm) / speed_mm_per_s + 1.0,
-    )
-
-
-def insert_along_table(
-    driver: HandDriver,
-    fingers: list[int],
-    table_z_mm: float,
-    x_limit_mm: float,
-    /,
-    *,
-    speed_mm_per_s: float,
-    contact_torque_Nm: float,
-) -> dict[int, bool]:
-    """Fingertips go down to the table, then move in along it until a contact or ``x_limit_mm``.
-
-    Returns:
-        finger -> True when it stopped on a contact.
-    """
-    d_table = table_depth_mm(driver, table_z_mm)
-    move_tips(
-        driver,
-        {i: (tip_ad(driver, i)[0], d_table) for i in fingers},
-        speed_mm_per_s=speed_mm_per_s,
-    )
-    targets = {i: (a_of_x(driver, i, x_limit_mm), d_table) for i in fingers}
-    return move_tips(
-        driver, targets, speed_mm_per_s=speed_mm_per_s, contact_torque_Nm=contact_torque_Nm
-    )
+# Re-exported: the initial adjustment motion and the flow executor import these from here.
+from robot.strategies.tips import (  # noqa: F401
+    HeldObject,
+    a_of_x,
+    drive_tips,
+    fingers_on_side,
+    insert_along_table,
+    move_hand_to,
+    move_tips,
+    swing_round,
+    table_depth_mm,
+    tip_ad,
+    tip_on_arc,
+    tip_x_mm,
+)
 
 
 # ------------------------------------------------------------------------------- strategy
@@ -190,12 +69,18 @@ class RegraspParams:
     """Motion parameters of the regrasping-based grasp.
 
     Attributes:
-        squeeze_mm: How far each pinching fingertip is pushed past its contact [mm].
+        squeeze_mm: How far each pinching set-point lies inside its contact [mm]: the position
+            servos then press with about ``kp * squeeze / lever`` (0.1-0.2 N m at joint 1), well
+            above what friction needs to carry 40 g at mu 0.4.
         lift_mm: Hand rise while pinching [mm]; ``None`` = D_tip + 5 mm, enough for a fingertip to
             pass under the object.
-        hook_fraction: Where the hooking fingertip stops, as a fraction of H_object from the
-            object's centre towards its own side (0 = under the centre) [-].
-        swing_mm: How far the left fingertip swings out before it goes down [mm].
+        carry_depth_mm: Depth below the base joints to which the pinched tips carry the object
+            [mm]: near the palm the fingers are flexed, so their distal links lie flat enough to
+            pass under the object (hanging fingers would press on its top instead).
+        hook_deg: Angle below the horizontal, seen from the object's centre, at which the hooking
+            and inserted tips end [deg] (the contact normal then carries the weight).
+        hook_distal_deg: Distal joint angle at the end of the hook / insertion [deg].
+        swing_mm: Clearance of the released tip while it swings round the object [mm].
         speed_mm_per_s: Fingertip speed of every motion [mm/s].
         lift_speed_mm_per_s: Hand speed [mm/s].
         contact_torque_Nm: Torque change that signals a contact [N m].
@@ -203,26 +88,28 @@ class RegraspParams:
         rolling_s: C_2: duration of the rolling motion [s].
     """
 
-    squeeze_mm: float = 2.0
+    squeeze_mm: float = 1.5
     lift_mm: float | None = None
-    hook_fraction: float = 0.2
-    swing_mm: float = 6.0
+    carry_depth_mm: float = 40.0
+    hook_deg: float = 60.0
+    hook_distal_deg: float = 80.0
+    swing_mm: float = 2.0
     speed_mm_per_s: float = 30.0
     lift_speed_mm_per_s: float = 20.0
     contact_torque_Nm: float = 0.01
-    rolling_gain: float = 2.0
-    rolling_s: float = 1.0
+    rolling_gain: float = 1.0
+    rolling_s: float = 0.5
 
     def __post_init__(self) -> None:
-        for name in ("squeeze_mm", "swing_mm", "speed_mm_per_s", "lift_speed_mm_per_s",
-                     "contact_torque_Nm", "rolling_gain", "rolling_s"):
+        for name in ("squeeze_mm", "carry_depth_mm", "swing_mm", "speed_mm_per_s",
+                     "lift_speed_mm_per_s", "contact_torque_Nm", "rolling_gain", "rolling_s"):
             check_positive(name, getattr(self, name))
         if self.lift_mm is not None:
             check_positive("lift_mm", self.lift_mm)
-        if not (math.isfinite(self.hook_fraction) and -0.5 <= self.hook_fraction <= 0.5):
-            raise InvalidCommand(
-                f"`hook_fraction` must be in [-0.5, 0.5], got {self.hook_fraction!r}"
-            )
+        for name, lo, hi in (("hook_deg", 0.0, 90.0), ("hook_distal_deg", 0.0, 150.0)):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and lo <= v <= hi):
+                raise InvalidCommand(f"`{name}` must be in [{lo}, {hi}] deg, got {v!r}")
 
 
 @dataclass(frozen=True)
@@ -233,7 +120,8 @@ class RegraspingGrasp(Strategy):
         approach: Approach-phase parameters.
         motion: Pick-up / hook / insertion parameters.
         rolling: Use the rolling motion before the constant torque (group C_2).
-        tau_norm: Normalised torques of the constant-torque phase.
+        tau_norm: Normalised torques of the constant-torque phase (default: the plan's
+            ``torque_norm`` (20, 10, 10); (2, 1.5) cannot draw the object to the palm).
         mass_kg: Object mass used for the normalisation [kg].
         grasp_max_s: Longest time given to the torque phase to settle [s].
         release: The table-lowering check.
@@ -242,7 +130,7 @@ class RegraspingGrasp(Strategy):
     approach: ApproachParams
     motion: RegraspParams = RegraspParams()
     rolling: bool = False
-    tau_norm: tuple[float, ...] = (2.0, 1.5)
+    tau_norm: tuple[float, ...] = (20.0, 10.0, 10.0)
     mass_kg: float = 0.04
     grasp_max_s: float = 3.0
     release: ReleaseCheck = ReleaseCheck()
@@ -280,65 +168,62 @@ def regrasp(
     log: PhaseLog,
     /,
 ) -> bool:
-    """Phases ``pick_up`` .. ``insert`` after an approach; False when the pick-up failed."""
+    """Phases ``pick_up`` .. ``insert`` after an approach; False when the pick-up failed.
+
+    The single finger (side -1 on the thesis hand, in the object's mid-plane) pinches against the
+    two side-by-side fingers together: they sit 20 mm either side of it along the object, so only
+    the pair, pressing half as hard each, balances it without a couple about the vertical axis (a
+    single offset finger twists the object out of the pinch). The pair is the thesis' hooking
+    "right finger"; the single finger is the one released and swung.
+    """
     hand = driver.hand
-    left = fingers_on_side(driver, -1)
-    right = fingers_on_side(driver, +1)
-    if len(right) < 2 and len(left) < 2:
-        raise InvalidCommand("the regrasping-based grasp needs two fingers on one side")
-    # the side with two fingers pinches with one and hooks with the other
-    pinch_a, pinch_b, hooker = (left[0], right[0], right[1]) if len(right) >= 2 else (
-        right[0], left[0], left[1])
-    speed, thr = motion.speed_mm_per_s, motion.contact_torque_Nm
+    left, right = fingers_on_side(driver, -1), fingers_on_side(driver, +1)
+    single, pair = (left, right) if len(left) <= len(right) else (right, left)
+    pinch = single + pair
+    speed = motion.speed_mm_per_s
     lift = hand.d_tip_mm + 5.0 if motion.lift_mm is None else motion.lift_mm
+    r_obj = 0.5 * h_object_mm
     with log.phase(driver, "pick_up"):
-        x_a, x_b = tip_x_mm(driver, pinch_a), tip_x_mm(driver, pinch_b)
-        x_c = 0.5 * (x_a + x_b)
-        squeeze = {}
-        for i in (pinch_a, pinch_b, hooker):
-            a, d = tip_ad(driver, i)
-            squeeze[i] = (a - motion.squeeze_mm, d)
-        move_tips(driver, squeeze, speed_mm_per_s=speed)
-        tau_pinch = driver.joint_torques_Nm()
+        x_c = float(np.mean([tip_x_mm(driver, single[0]), tip_x_mm(driver, pair[0])]))
+        d_c = driver.hand_z_mm() - out.table_z_mm - r_obj
+        start = {i: (tip_ad(driver, i)[0] - motion.squeeze_mm, tip_ad(driver, i)[1]) for i in pinch}
+        move_tips(driver, start, speed_mm_per_s=speed)
         move_hand_to(driver, driver.hand_z_mm() + lift, speed_mm_per_s=motion.lift_speed_mm_per_s)
+        rise = max(0.0, start[single[0]][1] - motion.carry_depth_mm)
+        theta = {i: float(driver.joint_angles_rad()[i, 2]) for i in pinch}
+        drive_tips(driver, lambda i, s: (start[i][0], start[i][1] - s * rise, theta[i]), pinch,
+                   rise, speed_mm_per_s=speed)
+        obj = HeldObject(x_c, d_c - rise, r_obj + hand.r_tip_mm - motion.squeeze_mm)
         driver.wait(0.1)
-        # the pinch still pushes on something: the tips have not closed past each other
-        gap_tips = abs(tip_x_mm(driver, pinch_b) - tip_x_mm(driver, pinch_a))
-        held = gap_tips > hand.d_tip_mm and float(
-            np.nanmax(np.abs(driver.joint_torques_Nm()[pinch_a]))
-        ) > 0.5 * float(np.nanmax(np.abs(tau_pinch[pinch_a])))
+        # still pressing on something (a dropped object lets the tips reach their set-points,
+        # where the servos give no torque), and the tips have not closed past each other
+        tau = driver.joint_torques_Nm()
+        gap_tips = abs(tip_x_mm(driver, pair[0]) - tip_x_mm(driver, single[0]))
+        held = gap_tips > hand.d_tip_mm and float(np.nanmax(np.abs(tau[single[0]]))) > (
+            2.0 * motion.contact_torque_Nm)
         log.notes["pick_up_held"] = bool(held)
     if not held:
         return False
+    phi, th = math.radians(motion.hook_deg), math.radians(motion.hook_distal_deg)
     with log.phase(driver, "hook"):
-        # the hooking tip goes round the object's lower quarter, staying in contact, so that it
-        # pushes up on it while the other two still pinch
-        side = hand.fingers[hooker].side
-        a0, d0 = tip_ad(driver, hooker)
-        x_hook = x_c + side * motion.hook_fraction * h_object_mm
-        d_table = table_depth_mm(driver, out.table_z_mm)
-        a_mid = 0.5 * (a0 + a_of_x(driver, hooker, x_hook))
-        move_tips(driver, {hooker: (a0 + 0.5, 0.5 * (d0 + d_table))}, speed_mm_per_s=speed)
-        move_tips(driver, {hooker: (a_mid, d_table - 0.5 * h_object_mm)},
-                  speed_mm_per_s=speed)
-        move_tips(driver, {hooker: (a_of_x(driver, hooker, x_hook), d_table - 0.5 * h_object_mm)},
-                  speed_mm_per_s=speed)
+        # the pair goes round under the object's near half; the single finger still presses
+        swing_round(driver, pair, obj, phi, th, speed_mm_per_s=speed)
     with log.phase(driver, "release"):
-        opened = {}
-        for i in (pinch_a, pinch_b):
-            a, d = tip_ad(driver, i)
-            opened[i] = (a + motion.squeeze_mm + 3.0, d)
-        move_tips(driver, opened, speed_mm_per_s=speed)
-        driver.wait(0.2)
+        # the single finger lets go: its set-point goes to the contact + clearance, so the object
+        # settles on the hooking pair and leans on the released tip
+        phi_s = math.atan2(tip_ad(driver, single[0])[1] - obj.d_mm,
+                           hand.fingers[single[0]].side * (tip_x_mm(driver, single[0]) - obj.x_mm))
+        clear = motion.squeeze_mm + motion.swing_mm
+        move_tips(driver, {single[0]: tip_on_arc(driver, single[0], obj, phi_s, extra_mm=clear)},
+                  speed_mm_per_s=speed)
     with log.phase(driver, "swing"):
-        a, d = tip_ad(driver, pinch_a)
-        move_tips(driver, {pinch_a: (a + motion.swing_mm, d)}, speed_mm_per_s=speed)
+        swing_round(driver, single, obj, phi, th, speed_mm_per_s=speed,
+                    extra_mm=motion.squeeze_mm + motion.swing_mm)
     with log.phase(driver, "insert"):
-        inserted = insert_along_table(
-            driver, [pinch_a, pinch_b], out.table_z_mm, x_c, speed_mm_per_s=speed,
-            contact_torque_Nm=thr,
-        )
-        log.notes["inserted"] = int(sum(inserted.values()))
+        a1, d1 = tip_on_arc(driver, single[0], obj, phi)
+        hit = move_tips(driver, {single[0]: (a1, d1)}, speed_mm_per_s=speed,
+                        contact_torque_Nm=motion.contact_torque_Nm)
+        log.notes["inserted"] = int(sum(hit.values()))
     return True
 
 

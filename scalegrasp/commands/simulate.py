@@ -7,12 +7,13 @@ import argparse
 from scalegrasp.commands.model import add_object_arguments, make_column
 
 NAME = "simulate"
-HELP = "run a grasp strategy on the MuJoCo hand (--strategy direct|sliding|dam) -> result JSON"
+HELP = "run one grasp strategy on the MuJoCo hand (see --strategy) -> result JSON"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_object_arguments(parser)
-    parser.add_argument("--strategy", required=True, help="direct | sliding | dam")
+    parser.add_argument("--strategy", required=True,
+                        help="direct | sliding | rolling | dam | regrasping | regrasping_rolling")
     parser.add_argument(
         "--tau-norm",
         type=float,

@@ -1,4 +1,4 @@
-"""Regrasping-based grasp (Fig. 2.18) on a column smaller than the fingertip."""
+"""Regrasping-based grasp (Fig. 2.18) on columns of group C (H below ~ D_tip .. 2 D_tip)."""
 
 import pytest
 
@@ -11,6 +11,7 @@ from robot.strategies.regrasping import RegraspingGrasp, RegraspParams, move_tip
 from transfer import Column, Hand, section_from_height
 
 HAND = Hand()
+PHASES = ["open", "descend", "follow", "pick_up", "hook", "release", "swing", "insert"]
 
 
 def test_move_tips_follows_the_commanded_line():
@@ -25,22 +26,33 @@ def test_move_tips_follows_the_commanded_line():
     assert tip_ad(h, 0) == pytest.approx((a + 10.0, d - 5.0), abs=0.3)
 
 
-@pytest.mark.parametrize("rolling", [False, True])
-def test_regrasping_picks_the_object_up_then_puts_it_on_the_hooking_finger(rolling):
-    col = Column.from_mu(section_from_height("circle", 8.0), 0.4 if not rolling else 1.2)
+def test_c1_regrasp_envelops_a_16mm_paper_cylinder():
+    col = Column.from_mu(section_from_height("circle", 16.0), 0.4)
     h = MujocoHand(HAND, col, time_limit_s=20.0)
-    r = run_strategy(h, RegraspingGrasp(ApproachParams(8.0), rolling=rolling))
+    r = run_strategy(h, RegraspingGrasp(ApproachParams(16.0)))
+    assert [p.phase for p in r.phases] == PHASES + ["grasp", "table_down"]
+    assert r.notes["pick_up_held"]
+    assert "pick_up" in r.lifted_in  # the pinch itself detached the object from the table
+    assert r.success, (r.outcome, r.I_a, r.I_b)
+    assert abs(r.object_xz_mm[0]) < 3.0  # balanced pinch: no sideways push, no twist
+
+
+def test_c2_regrasp_keeps_the_small_rubber_cylinder_in_the_hand():
+    # Not an envelope yet (the rubber object sticks to the links below the palm, I_b > 1.6), but
+    # the balanced pinch no longer twists it out of the hand: it is held after the table drops.
+    col = Column.from_mu(section_from_height("circle", 8.0), 1.2)
+    h = MujocoHand(HAND, col, time_limit_s=20.0)
+    r = run_strategy(h, RegraspingGrasp(ApproachParams(8.0), rolling=True))
     assert r.status == "ok"
-    names = [p.phase for p in r.phases]
-    expected = ["open", "descend", "follow", "pick_up", "hook", "release", "swing", "insert"]
-    expected += (["rolling"] if rolling else []) + ["grasp", "table_down"]
-    assert names == expected
-    assert r.notes["pick_up_held"] and r.lifted  # the two-finger pick-up lifted it off the table
+    assert [p.phase for p in r.phases] == PHASES + ["rolling", "grasp", "table_down"]
+    assert r.notes["pick_up_held"] and r.held
 
 
 def test_bad_parameters_are_rejected():
-    with pytest.raises(InvalidCommand, match="hook_fraction"):
-        RegraspParams(hook_fraction=2.0)
+    with pytest.raises(InvalidCommand, match="hook_deg"):
+        RegraspParams(hook_deg=120.0)
+    with pytest.raises(InvalidCommand, match="carry_depth_mm"):
+        RegraspParams(carry_depth_mm=0.0)
     assert RegraspingGrasp(ApproachParams(8.0), rolling=True).label == "regrasping_rolling"
     log = PhaseLog()
     assert log.records == []

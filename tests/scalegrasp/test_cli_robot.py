@@ -190,3 +190,15 @@ def test_simulate_renders_a_headless_video(tmp_path):
     assert int(cap.get(cv2.CAP_PROP_FRAME_COUNT)) >= 8  # 0.3 s at 30 fps
     ok, frame = cap.read()
     assert ok and frame.shape == (480, 640, 3) and frame.std() > 5  # a real picture
+
+
+def test_simulate_runs_the_regrasping_grasp(tmp_path):
+    # Group C_1 (d_robot < pi D_tip / L_r): 16 mm cylinder on paper, Fig. 2.18's phases.
+    out = tmp_path / "r.json"
+    rc = main(["simulate", "--shape", "circle", "--h-object-mm", "16", "--mu", "0.4",
+               "--strategy", "regrasping", "--out", str(out)])
+    assert rc == 0
+    r = json.loads(out.read_text())
+    phases = [p["phase"] for p in r["phases"]]
+    assert phases[-5:] == ["release", "swing", "insert", "grasp", "table_down"]
+    assert r["success"] is True and r["status"] == "ok"
