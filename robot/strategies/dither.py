@@ -13,6 +13,16 @@ set-point ramp, so that a jam can be seen and answered:
 
 :class:`DitheredDam` is the DAM strategy with this ramp (approach, SPCM with dither, constant
 torque, table-lowering check). Sensors only: encoders and joint torques.
+
+Optional ``carry`` (:class:`PalmCarry`, used by the GGS): after the DAM lift the palm is brought
+to the object instead of the object to the palm. Under large friction (rubber) the object sticks
+to the distal links and the constant-torque phase closes the fingers round it 1-7 H/2 below the
+palm: it cannot slide up the links (the wedge effect blocked by friction, Sec. 2.3.4). So the hand
+slider comes down while every fingertip is kept where it is in the world (closed-form IK, distal
+joint fixed): the object stays resting on the fingertips and the fingers fold round it, until the
+palm ON/OFF sensor reports the object's top. The object, caged between palm and fingertips, is then
+carried back up by the same distance (the table clearance the approach had), and constant torque
+closes the envelope with the object already at the palm.
 """
 
 from __future__ import annotations
@@ -30,11 +40,14 @@ from robot.strategies.base import (
     PhaseLog,
     Strategy,
     check_positive,
+    hold_position,
     lower_table,
     normalised_torques_Nm,
     ramp_torques,
     wait_settled,
+    wait_until,
 )
+from robot.strategies.planar import ik_tip_fixed_distal, tip_position_ad
 from robot.strategies.sliding import ReleaseCheck, check_tau_norm
 from transfer.ggs import DitherParams
 
@@ -85,6 +98,87 @@ class SpcmReport:
     jams: int
     jam_times_s: tuple[float, ...]
     dither_s: float
+
+
+@dataclass(frozen=True)
+class PalmCarry:
+    """The palm-to-object motion after the DAM lift (module docstring).
+
+    Attributes:
+        descend_speed_mm_per_s: Hand speed while the palm comes down to the object [mm/s] (slow:
+            quasi-static, the fingertips carry the object's weight while the fingers fold).
+        lift_speed_mm_per_s: Hand speed while the caged object is carried back up [mm/s].
+        settle_s: Wait after each motion [s].
+    """
+
+    descend_speed_mm_per_s: float = 10.0
+    lift_speed_mm_per_s: float = 20.0
+    settle_s: float = 0.1
+
+    def __post_init__(self) -> None:
+        check_positive("descend_speed_mm_per_s", self.descend_speed_mm_per_s)
+        check_positive("lift_speed_mm_per_s", self.lift_speed_mm_per_s)
+        if not (math.isfinite(self.settle_s) and self.settle_s >= 0):
+            raise InvalidCommand(f"`settle_s` must be >= 0, got {self.settle_s!r}")
+
+
+def carry_to_palm(
+    driver: HandDriver,
+    carry: PalmCarry,
+    log: PhaseLog,
+    /,
+    *,
+    h_object_mm: float,
+    table_z_mm: float,
+) -> bool:
+    """Phases ``palm_descent`` and ``cage_lift`` (module docstring).
+
+    The descent stops at palm contact, when a fingertip target leaves the finger's reach, or when
+    the palm is ``h_object_mm`` above the table (the object, lifted or not, cannot be lower).
+
+    Returns:
+        True when the palm touched the object.
+    """
+    hand = driver.hand
+    q = driver.joint_angles_rad()
+    z0 = driver.hand_z_mm()
+    tips = {i: tip_position_ad(f, q[i, : f.n_joints]) for i, f in enumerate(hand.fingers)}
+    last = {i: float(q[i, f.n_joints - 1]) for i, f in enumerate(hand.fingers)}
+    z_min = table_z_mm + h_object_mm
+    step = carry.descend_speed_mm_per_s * driver.control_period_s
+    why = "floor"
+    with log.phase(driver, "palm_descent"):
+        for i in range(hand.n_fingers):
+            hold_position(driver, i)
+        z = z0
+        while z - step > z_min:
+            if driver.palm_contact():
+                why = "palm"
+                break
+            try:
+                targets = [ik_tip_fixed_distal(f, tips[i][0], tips[i][1] - (z0 - z + step),
+                                               theta_last_rad=last[i])
+                           for i, f in enumerate(hand.fingers)]
+            except InvalidCommand:
+                why = "reach"
+                break
+            z -= step
+            driver.move_hand(z, speed_mm_per_s=2.0 * carry.descend_speed_mm_per_s)
+            for i, (q1, q2) in enumerate(targets):
+                driver.command(i, 0, PositionCommand(q1))
+                driver.command(i, 1, PositionCommand(q2))
+            driver.wait(driver.control_period_s)
+        driver.move_hand(driver.hand_z_mm(), speed_mm_per_s=carry.descend_speed_mm_per_s)
+        driver.wait(carry.settle_s)
+    down = z0 - driver.hand_z_mm()
+    log.notes["carry_stop"] = why
+    log.notes["carry_descent_mm"] = round(down, 2)
+    with log.phase(driver, "cage_lift"):
+        driver.move_hand(z0, speed_mm_per_s=carry.lift_speed_mm_per_s)
+        wait_until(driver, lambda: abs(driver.hand_z_mm() - z0) < 0.5,
+                   timeout_s=down / carry.lift_speed_mm_per_s + 1.0)
+        driver.wait(carry.settle_s)
+    return why == "palm"
 
 
 class _JamDetector:
@@ -228,6 +322,7 @@ class DitheredDam(Strategy):
         mass_kg: Object mass used for the normalisation [kg].
         grasp_max_s: Longest time given to the torque phase to settle [s].
         release: The table-lowering check.
+        carry: Bring the palm to the lifted object before the torque phase (``None``: no).
     """
 
     approach: ApproachParams
@@ -237,6 +332,7 @@ class DitheredDam(Strategy):
     mass_kg: float = 0.04
     grasp_max_s: float = 3.0
     release: ReleaseCheck = ReleaseCheck()
+    carry: PalmCarry | None = None
 
     name = "dam"
 
@@ -251,7 +347,8 @@ class DitheredDam(Strategy):
             return
         dam_after_contact(driver, log, self.ramp, self.dither, tau_norm=self.tau_norm,
                           mass_kg=self.mass_kg, grasp_max_s=self.grasp_max_s,
-                          release=self.release)
+                          release=self.release, carry=self.carry,
+                          h_object_mm=self.approach.h_object_mm, table_z_mm=out.table_z_mm)
 
 
 def dam_after_contact(
@@ -266,14 +363,26 @@ def dam_after_contact(
     grasp_max_s: float,
     release: ReleaseCheck,
     torque_ramp_s: float = 0.5,
+    carry: PalmCarry | None = None,
+    h_object_mm: float | None = None,
+    table_z_mm: float | None = None,
 ) -> SpcmReport:
-    """Phases ``spcm`` (with dither), ``grasp`` (constant torque reached along a
-    ``torque_ramp_s`` [s] ramp), ``table_down`` from the current posture."""
+    """Phases ``spcm`` (with dither), with ``carry`` :func:`carry_to_palm`, ``grasp`` (constant
+    torque reached along a ``torque_ramp_s`` [s] ramp), ``table_down`` from the current posture.
+
+    Raises:
+        InvalidCommand: ``carry`` without ``h_object_mm`` [mm] and ``table_z_mm`` [mm].
+    """
+    if carry is not None and (h_object_mm is None or table_z_mm is None):
+        raise InvalidCommand("`carry` needs the object height and the table height [mm]")
     with log.phase(driver, "spcm"):
         rep = spcm_phase(driver, ramp, dither=dither)
     log.notes["spcm_ramp_reached"] = rep.reached
     log.notes["jams"] = rep.jams
     log.notes["dither_s"] = rep.dither_s
+    if carry is not None:
+        carry_to_palm(driver, carry, log, h_object_mm=float(h_object_mm),  # type: ignore[arg-type]
+                      table_z_mm=float(table_z_mm))  # type: ignore[arg-type]
     with log.phase(driver, "grasp"):
         # Soft start from the torques the SPCM servos were giving (no jolt at the mode switch,
         # as in robot.strategies.dam).

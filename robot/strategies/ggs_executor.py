@@ -18,7 +18,7 @@ from robot.exceptions import InvalidCommand
 from robot.strategies.approach import ApproachParams
 from robot.strategies.base import Strategy, check_positive, normalised_torques_Nm
 from robot.strategies.direct import DirectGrasp
-from robot.strategies.dither import DitheredDam, SpcmRamp
+from robot.strategies.dither import DitheredDam, PalmCarry, SpcmRamp
 from robot.strategies.flow_executor import ExecutionResult, ExecutorOptions, Judge, run_attempt
 from robot.strategies.initial_adjustment import AdjustmentMotion, InitialAdjustmentGrasp
 from robot.strategies.regrasping import RegraspingGrasp, RegraspParams
@@ -42,6 +42,9 @@ class StrategyKit:
         approach: Approach template (``h_object_mm`` is replaced by the estimate at run time).
         ramp: SPCM parameters (DAM).
         dither: Jam recovery of the DAM (``None``: none).
+        carry: The DAM's palm-to-object motion after the lift (``None``: none; the object must
+            then slide up the links to the palm, which friction blocks for rubber). The objects
+            sweep (:func:`robot.sweeps.objects.cell_strategy`) turns it on.
         motion: Initial adjustment parameters.
         regrasp: Regrasping parameters.
         release: The table-lowering check.
@@ -53,6 +56,7 @@ class StrategyKit:
     approach: ApproachParams = ApproachParams(h_object_mm=30.0)
     ramp: SpcmRamp = SpcmRamp()
     dither: DitherParams | None = DitherParams()
+    carry: PalmCarry | None = None
     motion: AdjustmentMotion = AdjustmentMotion()
     regrasp: RegraspParams = RegraspParams()
     release: ReleaseCheck = ReleaseCheck()
@@ -82,14 +86,15 @@ class StrategyKit:
         if name == "sliding":
             return SlidingGrasp(ap, **common)  # type: ignore[arg-type]
         if name == "dam":
-            return DitheredDam(ap, ramp=self.ramp, dither=self.dither, **common)  # type: ignore[arg-type]
+            return DitheredDam(ap, ramp=self.ramp, dither=self.dither, carry=self.carry,
+                               **common)  # type: ignore[arg-type]
         if name in ("regrasping", "regrasping_rolling"):
             return RegraspingGrasp(ap, motion=self.regrasp, rolling=name.endswith("rolling"),
                                    **common)  # type: ignore[arg-type]
         if name.endswith("_rotating") and name in KIT_STRATEGIES:
             return InitialAdjustmentGrasp(ap, then=name.removesuffix("_rotating"),
-                                          motion=self.motion, ramp=self.ramp,
-                                          dither=self.dither, **common)  # type: ignore[arg-type]
+                                          motion=self.motion, ramp=self.ramp, dither=self.dither,
+                                          carry=self.carry, **common)  # type: ignore[arg-type]
         if name == "rolling":
             from robot.strategies import registry
 

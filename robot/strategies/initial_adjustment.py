@@ -36,7 +36,7 @@ from robot.driver import HandDriver, LockCommand, PositionCommand
 from robot.exceptions import InvalidCommand
 from robot.strategies.approach import ApproachOutcome, ApproachParams, approach
 from robot.strategies.base import PhaseLog, Strategy, check_positive, hold_position
-from robot.strategies.dither import SpcmRamp, dam_after_contact
+from robot.strategies.dither import PalmCarry, SpcmRamp, dam_after_contact
 from robot.strategies.planar import ik_tip_fixed_distal
 from robot.strategies.regrasping import (
     a_of_x,
@@ -359,6 +359,8 @@ class InitialAdjustmentGrasp(Strategy):
         grasp_max_s: Longest time given to the torque phase to settle [s].
         lift_mm: ``direct``: how far the hand rises with the object [mm].
         release: The table-lowering check.
+        carry: ``dam``: bring the palm to the lifted object before the torque phase
+            (:class:`~robot.strategies.dither.PalmCarry`; ``None``: no).
     """
 
     approach: ApproachParams
@@ -371,6 +373,7 @@ class InitialAdjustmentGrasp(Strategy):
     grasp_max_s: float = 3.0
     lift_mm: float = 30.0
     release: ReleaseCheck = ReleaseCheck()
+    carry: PalmCarry | None = None
 
     name = "initial_adjustment"
 
@@ -399,7 +402,9 @@ class InitialAdjustmentGrasp(Strategy):
         kw = dict(tau_norm=self.tau_norm, mass_kg=self.mass_kg, grasp_max_s=self.grasp_max_s,
                   release=self.release)
         if self.then == "dam":
-            dam_after_contact(driver, log, self.ramp, self.dither, **kw)  # type: ignore[arg-type]
+            dam_after_contact(driver, log, self.ramp, self.dither, carry=self.carry,
+                              h_object_mm=self.approach.h_object_mm, table_z_mm=out.table_z_mm,
+                              **kw)  # type: ignore[arg-type]
             return
         if self.then == "regrasping":
             _, _, stops = _roles(driver)

@@ -29,7 +29,9 @@ def cell_strategy(column: Any, hand: Any, strategy: str, /) -> tuple[str, Any, d
     """The strategy a cell runs, with the parameters :func:`transfer.plan.make_plan` chooses for
     ``column``: SPCM k_theta / delta_theta_p / ramp rate from the lift map, the constant-torque
     commands, the dither. ``strategy`` ``dam`` runs the DAM alone (no initial adjustment, no
-    dither; Fig. 5.1), ``ggs`` the plan's GGS branch (Fig. 5.5).
+    dither; Fig. 5.1), ``ggs`` the plan's GGS branch (Fig. 5.5) with the palm-to-object motion
+    after the DAM lift (:class:`robot.strategies.dither.PalmCarry`: under large friction the
+    object cannot slide up the links to the palm, so the palm comes down to it).
 
     Returns:
         (chosen strategy name, the runnable strategy, plan values for the frame row).
@@ -39,7 +41,7 @@ def cell_strategy(column: Any, hand: Any, strategy: str, /) -> tuple[str, Any, d
     """
     from robot.strategies.approach import ApproachParams
     from robot.strategies.dam import DamGrasp
-    from robot.strategies.dither import SpcmRamp
+    from robot.strategies.dither import PalmCarry, SpcmRamp
     from robot.strategies.ggs_executor import StrategyKit
     from transfer.plan import make_plan
 
@@ -62,7 +64,8 @@ def cell_strategy(column: Any, hand: Any, strategy: str, /) -> tuple[str, Any, d
     ramp = SpcmRamp() if sp is None else SpcmRamp(
         k_theta_Nm_per_rad=sp.k_theta_Nm_per_rad, delta_theta_p_deg=sp.delta_theta_p_deg,
         ramp_rate_deg_per_s=sp.ramp_rate_deg_per_s)
-    kit = StrategyKit(mass_kg=column.mass_kg, tau_norm=tau_norm, ramp=ramp, dither=plan.dither)
+    kit = StrategyKit(mass_kg=column.mass_kg, tau_norm=tau_norm, ramp=ramp, dither=plan.dither,
+                      carry=PalmCarry())
     return chosen, kit.make(chosen, column.h_object_mm), info
 
 
