@@ -28,7 +28,7 @@ from robot.model import ModelOptions
 from robot.mujoco_hand import MujocoHand
 from robot.strategies.approach import ApproachParams
 from robot.strategies.base import check_positive
-from robot.strategies.dither import SpcmRamp
+from robot.strategies.dither import PalmCarry, SpcmRamp
 from robot.strategies.flow_executor import Attempt, ExecutorOptions, put_back, run_flow
 from robot.strategies.ggs_executor import StrategyKit, run_ggs
 from robot.strategies.initial_adjustment import AdjustmentMotion
@@ -90,8 +90,10 @@ def kit_from_plan(plan: Plan, /, *, tau_norm: tuple[float, ...] | None = None) -
             max_tilt_deg=adj.max_tilt_deg,
         )
     tn = plan.torque.normalized if tau_norm is None else tuple(tau_norm)
+    # The palm comes down to the lifted object (as in the objects sweep's GGS): under large
+    # friction it cannot slide up the links to the palm.
     return StrategyKit(mass_kg=plan.column.mass_kg, tau_norm=tuple(tn), approach=approach,
-                       ramp=ramp, dither=plan.dither, motion=motion)
+                       ramp=ramp, dither=plan.dither, carry=PalmCarry(), motion=motion)
 
 
 def _vision(driver: MujocoHand) -> bool:
