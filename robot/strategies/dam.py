@@ -15,17 +15,14 @@ from dataclasses import dataclass
 from robot.driver import CompliantCommand, HandDriver, LockCommand, PositionCommand
 from robot.exceptions import InvalidCommand
 from robot.strategies.approach import ApproachParams, approach
-from robot.strategies.base import (
-    PhaseLog,
-    Strategy,
-    check_positive,
-    lower_table,
-    normalised_torques_Nm,
-    ramp_torques,
-    wait_settled,
-    wait_until,
+from robot.strategies.base import PhaseLog, Strategy, check_positive, wait_until
+from robot.strategies.finish import (
+    ReleaseCheck,
+    check_tau_norm,
+    check_torque_ramp_s,
+    table_down,
+    torque_grasp,
 )
-from robot.strategies.sliding import ReleaseCheck, check_tau_norm
 
 
 @dataclass(frozen=True)
@@ -65,8 +62,7 @@ class DamGrasp(Strategy):
         check_positive("ramp_rate_deg_per_s", self.ramp_rate_deg_per_s)
         check_positive("mass_kg", self.mass_kg)
         check_positive("grasp_max_s", self.grasp_max_s)
-        if not (math.isfinite(self.torque_ramp_s) and self.torque_ramp_s >= 0):
-            raise InvalidCommand(f"`torque_ramp_s` must be >= 0, got {self.torque_ramp_s!r}")
+        check_torque_ramp_s(self.torque_ramp_s)
         if not (math.isfinite(self.delta_theta_p_deg) and 0 < self.delta_theta_p_deg <= 120):
             raise InvalidCommand(
                 f"`delta_theta_p_deg` must be in (0, 120] deg, got {self.delta_theta_p_deg!r}"
@@ -108,10 +104,6 @@ class DamGrasp(Strategy):
                 driver, ramp_done, timeout_s=dp / rate + 1.0
             )
             driver.wait(0.2)
-        with log.phase(driver, "grasp"):
-            tau = normalised_torques_Nm(driver, self.tau_norm, self.mass_kg)
-            ramp_torques(driver, tau, duration_s=self.torque_ramp_s)
-            log.notes["grasp_settled"] = wait_settled(driver, max_s=self.grasp_max_s)
-        with log.phase(driver, "table_down"):
-            r = self.release
-            lower_table(driver, drop_mm=r.drop_mm, speed_mm_per_s=r.speed_mm_per_s, hold_s=r.hold_s)
+        torque_grasp(driver, log, self.tau_norm, self.mass_kg, torque_ramp_s=self.torque_ramp_s,
+                     grasp_max_s=self.grasp_max_s)
+        table_down(driver, log, self.release)

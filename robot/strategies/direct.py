@@ -15,12 +15,11 @@ from robot.strategies.base import (
     Strategy,
     apply_torques,
     check_positive,
-    lower_table,
     normalised_torques_Nm,
     wait_settled,
     wait_until,
 )
-from robot.strategies.sliding import ReleaseCheck, check_tau_norm
+from robot.strategies.finish import ReleaseCheck, check_tau_norm, table_down
 
 
 @dataclass(frozen=True)
@@ -98,6 +97,4 @@ class DirectGrasp(Strategy):
                 timeout_s=self.lift_mm / self.lift_speed_mm_per_s + 1.0,
             )
             driver.wait(0.2)
-        with log.phase(driver, "table_down"):
-            r = self.release
-            lower_table(driver, drop_mm=r.drop_mm, speed_mm_per_s=r.speed_mm_per_s, hold_s=r.hold_s)
+        table_down(driver, log, self.release)

@@ -28,7 +28,7 @@ import numpy as np
 from robot.driver import HandDriver, PositionCommand
 from robot.exceptions import InvalidCommand
 from robot.strategies.base import PhaseLog, Strategy, check_positive, lower_table, wait_until
-from robot.strategies.sliding import ReleaseCheck
+from robot.strategies.finish import ReleaseCheck
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:

@@ -28,13 +28,16 @@ from robot.strategies.base import (
     PhaseLog,
     Strategy,
     check_positive,
-    lower_table,
     normalised_torques_Nm,
-    ramp_torques,
-    wait_settled,
     wait_until,
 )
-from robot.strategies.sliding import ReleaseCheck, check_tau_norm
+from robot.strategies.finish import (
+    ReleaseCheck,
+    check_tau_norm,
+    check_torque_ramp_s,
+    table_down,
+    torque_grasp,
+)
 
 
 @dataclass(frozen=True)
@@ -78,8 +81,7 @@ class RollingGrasp(Strategy):
                 f"`roll_deg` must be two angles in [-90, 150] deg (joints 2, 3), got "
                 f"{self.roll_deg!r}"
             )
-        if not (math.isfinite(self.torque_ramp_s) and self.torque_ramp_s >= 0):
-            raise InvalidCommand(f"`torque_ramp_s` must be >= 0, got {self.torque_ramp_s!r}")
+        check_torque_ramp_s(self.torque_ramp_s)
 
     def run(self, driver: HandDriver, log: PhaseLog, /) -> None:
         out = approach(driver, self.approach, log)
@@ -105,10 +107,6 @@ class RollingGrasp(Strategy):
 
             log.notes["roll_reached"] = wait_until(driver, ramp_done, timeout_s=longest + 1.0)
             driver.wait(0.2)
-        with log.phase(driver, "grasp"):
-            tau = normalised_torques_Nm(driver, self.tau_norm, self.mass_kg)
-            ramp_torques(driver, tau, duration_s=self.torque_ramp_s)
-            log.notes["grasp_settled"] = wait_settled(driver, max_s=self.grasp_max_s)
-        with log.phase(driver, "table_down"):
-            r = self.release
-            lower_table(driver, drop_mm=r.drop_mm, speed_mm_per_s=r.speed_mm_per_s, hold_s=r.hold_s)
+        torque_grasp(driver, log, self.tau_norm, self.mass_kg, torque_ramp_s=self.torque_ramp_s,
+                     grasp_max_s=self.grasp_max_s)
+        table_down(driver, log, self.release)

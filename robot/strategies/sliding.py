@@ -7,44 +7,18 @@ the object is held.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from robot.driver import HandDriver
-from robot.exceptions import InvalidCommand
 from robot.strategies.approach import ApproachParams, approach
-from robot.strategies.base import (
-    PhaseLog,
-    Strategy,
-    check_positive,
-    lower_table,
-    normalised_torques_Nm,
-    ramp_torques,
-    wait_settled,
+from robot.strategies.base import PhaseLog, Strategy, check_positive
+from robot.strategies.finish import (  # ReleaseCheck, check_tau_norm: also imported from here
+    ReleaseCheck,
+    check_tau_norm,
+    check_torque_ramp_s,
+    table_down,
+    torque_grasp,
 )
-
-
-@dataclass(frozen=True)
-class ReleaseCheck:
-    """The final check: lower the table by ``drop_mm`` at ``speed_mm_per_s``, wait ``hold_s``."""
-
-    drop_mm: float = 25.0
-    speed_mm_per_s: float = 50.0
-    hold_s: float = 0.5
-
-    def __post_init__(self) -> None:
-        for name in ("drop_mm", "speed_mm_per_s"):
-            check_positive(name, getattr(self, name))
-        if not (math.isfinite(self.hold_s) and self.hold_s >= 0):
-            raise InvalidCommand(f"`hold_s` must be >= 0, got {self.hold_s!r}")
-
-
-def check_tau_norm(tau_norm: tuple[float, ...]) -> None:
-    if not 1 <= len(tau_norm) <= 3:
-        raise InvalidCommand(f"`tau_norm` needs 1 to 3 values (joints 1..3), got {tau_norm!r}")
-    for t in tau_norm:
-        if t is None or not (math.isfinite(t) and 0 <= t <= 100):
-            raise InvalidCommand(f"normalised torques must be in [0, 100], got {tau_norm!r}")
 
 
 @dataclass(frozen=True)
@@ -74,18 +48,13 @@ class SlidingGrasp(Strategy):
         check_tau_norm(self.tau_norm)
         check_positive("mass_kg", self.mass_kg)
         check_positive("grasp_max_s", self.grasp_max_s)
-        if not (math.isfinite(self.torque_ramp_s) and self.torque_ramp_s >= 0):
-            raise InvalidCommand(f"`torque_ramp_s` must be >= 0, got {self.torque_ramp_s!r}")
+        check_torque_ramp_s(self.torque_ramp_s)
 
     def run(self, driver: HandDriver, log: PhaseLog, /) -> None:
         out = approach(driver, self.approach, log)
         if not out.touched_table:
             return
-        with log.phase(driver, "grasp"):
-            tau = normalised_torques_Nm(driver, self.tau_norm, self.mass_kg)
-            ramp_torques(driver, tau, duration_s=self.torque_ramp_s)
-            log.notes["grasp_settled"] = wait_settled(driver, max_s=self.grasp_max_s)
-            log.notes["palm_contact_after_grasp"] = driver.palm_contact()
-        with log.phase(driver, "table_down"):
-            r = self.release
-            lower_table(driver, drop_mm=r.drop_mm, speed_mm_per_s=r.speed_mm_per_s, hold_s=r.hold_s)
+        torque_grasp(driver, log, self.tau_norm, self.mass_kg, torque_ramp_s=self.torque_ramp_s,
+                     grasp_max_s=self.grasp_max_s)
+        log.notes["palm_contact_after_grasp"] = driver.palm_contact()
+        table_down(driver, log, self.release)
