@@ -66,7 +66,13 @@ def contrast_signal(image: np.ndarray, radius_px: float, /) -> np.ndarray:
     """
     ksize = 2 * int(np.ceil(2.0 * radius_px)) + 1
     background = cv2.medianBlur(image, ksize)
-    return cv2.absdiff(image, background).sum(axis=2, dtype=np.float32)
+    # The channel sum as a 1x3 transform (integers <= 765: exact in float32, like the numpy sum,
+    # and several times faster on small windows).
+    diff = cv2.absdiff(image, background).astype(np.float32)
+    return cv2.transform(diff, _ONES_1X3).reshape(image.shape[:2])
+
+
+_ONES_1X3 = np.ones((1, 3), np.float32)
 
 
 def round_blobs(
@@ -175,12 +181,25 @@ def noise_sigma(image: np.ndarray, /) -> float:
     Immerkaer's Laplacian-difference estimator with a median absolute deviation, so edges and
     texture hardly matter.
     """
+    if image.dtype == np.uint8 and min(image.shape[:2]) < 3:
+        return 0.0  # no interior pixel: the median of nothing is 0 here (an empty histogram)
     if image.dtype == np.uint8:
         # Integer responses (|r| <= 16 * 255): the exact median from a histogram, several times
         # faster than sorting a frame's worth of floats.
-        kernel = _IMMERKAER.astype(np.int16)
-        resp = cv2.filter2D(image, cv2.CV_16S, kernel, borderType=cv2.BORDER_REFLECT)
-        counts = np.bincount(np.abs(resp[1:-1, 1:-1]).ravel())
+        # The kernel is the outer product [1, -2, 1]^T [1, -2, 1]: the separable filter gives the
+        # same integers (|intermediate| <= 4 * 255, exact in any arithmetic) faster. The border
+        # rows/columns (the only ones the border mode touches) are not used.
+        resp = cv2.sepFilter2D(image, cv2.CV_16S, _IMMERKAER_1D, _IMMERKAER_1D,
+                               borderType=cv2.BORDER_REFLECT)
+        inner = resp[1:-1, 1:-1]
+        absr = np.abs(inner).view(np.uint16)  # |r| in 0..4080
+        if absr.size < 2**24:
+            # cv2's histogram counts in float32, exact for fewer than 2^24 values (a 640x480 BGR
+            # frame has 0.9 M), and is much faster than np.bincount.
+            counts = cv2.calcHist([absr.reshape(absr.shape[0], -1)], [0], None, [_HIST_BINS],
+                                  [0, _HIST_BINS]).ravel().astype(np.int64)
+        else:
+            counts = np.bincount(absr.ravel())
         median = np.float32(_median_from_counts(counts))  # float32 like the branch below
     else:
         resp = cv2.filter2D(image.astype(np.float32), -1, _IMMERKAER,
@@ -191,6 +210,9 @@ def noise_sigma(image: np.ndarray, /) -> float:
 
 
 _IMMERKAER = np.array([[1, -2, 1], [-2, 4, -2], [1, -2, 1]], np.float32)
+_IMMERKAER_1D = np.array([1, -2, 1], np.float32)
+#: Histogram bins of |Immerkaer response| of a uint8 image (<= 16 * 255 = 4080).
+_HIST_BINS = 4096
 
 
 def _median_from_counts(counts: np.ndarray, /) -> float:

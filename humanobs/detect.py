@@ -15,6 +15,7 @@ search (frame 0, automatic identification) is in :mod:`humanobs.blobs`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -43,7 +44,7 @@ DIST_NOISE_GAIN = float(np.sqrt(sum(w * w for w in DIST_WEIGHTS)))
 
 def kernel_size_px(radius_px: float, /) -> int:
     """Side [px] of the square closing kernel for dots up to ``radius_px`` (wider than the dot)."""
-    return 2 * int(np.ceil(radius_px)) + 5
+    return 2 * math.ceil(radius_px) + 5
 
 
 def colour_distance(roi: np.ndarray, colour: np.ndarray, /) -> np.ndarray:

@@ -7,6 +7,7 @@ colour, radius, kernel, mass and contrast are then learned with the same signal 
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import TYPE_CHECKING
 
@@ -18,6 +19,15 @@ from humanobs.exceptions import TrackingError
 
 if TYPE_CHECKING:
     from humanobs.tracker import Tracker
+
+
+@functools.lru_cache(maxsize=16)
+def _scales(min_radius_px: float, max_radius_px: float) -> tuple[float, ...]:
+    """Scales [px] of the frame-0 dot search (the same for every marker of a video)."""
+    return tuple(float(r) for r in np.geomspace(
+        max(min_radius_px, 3.0), max_radius_px,
+        max(2, round(math.log(max_radius_px / max(min_radius_px, 3.0)) / 0.3) + 1),
+    ))
 
 
 def learn(tr: Tracker, i: int, name: str, frame: np.ndarray, x: float, y: float) -> None:
@@ -35,10 +45,7 @@ def learn(tr: Tracker, i: int, name: str, frame: np.ndarray, x: float, y: float)
     half = int(math.ceil(opt.init_radius_px + 3 * opt.max_radius_px + 3))
     roi, ox, oy = window(frame, x, y, half)
     lx, ly = x - ox, y - oy
-    scales = tuple(float(r) for r in np.geomspace(
-        max(opt.min_radius_px, 3.0), opt.max_radius_px,
-        max(2, round(math.log(opt.max_radius_px / max(opt.min_radius_px, 3.0)) / 0.3) + 1),
-    ))
+    scales = _scales(opt.min_radius_px, opt.max_radius_px)
     blobs = round_blobs(
         roi,
         radii_px=scales,
