@@ -180,3 +180,64 @@ def lower_table(
         driver, lambda: driver.table_z_mm() < target + 0.5, timeout_s=drop_mm / speed_mm_per_s + 1.0
     )
     driver.wait(hold_s)
+
+
+def close_proximal_first(
+    driver: HandDriver,
+    tau_Nm: np.ndarray,
+    /,
+    *,
+    ramp_s: float = 0.5,
+    settle_max_s: float = 1.0,
+) -> tuple[bool, ...]:
+    """Constant torque control reached link by link, from the palm outwards.
+
+    Stage ``j`` (j = 1 .. n_joints): joints ``1..j`` of every finger are under constant torque
+    (joint ``j``'s torque ramped over ``ramp_s`` from what its servo was giving), the joints
+    beyond ``j`` are position-held at their angles when the stage starts; the stage ends when the
+    encoders settle (at most ``settle_max_s``). So the proximal link closes onto the object first,
+    then the middle link, then the distal one, as an ideal envelope is built
+    (:func:`transfer.success.envelop_posture`). Under a single step of all torques the unloaded
+    distal joint, with the least inertia, curls in first and pushes the object away from the
+    palm before the proximal links arrive. At the end every joint is under ``tau_Nm``.
+
+    Args:
+        driver: The hand.
+        tau_Nm: (n_fingers, n_joints) final torques [N m] (NaN where a finger has fewer joints).
+        ramp_s: Soft start of each joint's torque [s] (>= 0).
+        settle_max_s: Longest wait for each stage to settle [s] (> 0).
+
+    Returns:
+        Whether each stage settled before ``settle_max_s`` (one per joint index).
+    """
+    if not (math.isfinite(ramp_s) and ramp_s >= 0):
+        raise InvalidCommand(f"`ramp_s` must be >= 0, got {ramp_s!r}")
+    check_positive("settle_max_s", settle_max_s)
+    hand = driver.hand
+    tau = np.asarray(tau_Nm, dtype=float)
+    n_j = max(f.n_joints for f in hand.fingers)
+    if tau.shape != (hand.n_fingers, n_j):
+        raise InvalidCommand(
+            f"`tau_Nm` must have shape ({hand.n_fingers}, {n_j}), got {tau.shape}"
+        )
+    period = driver.control_period_s
+    settled: list[bool] = []
+    for stage in range(n_j):
+        q = driver.joint_angles_rad()
+        start = driver.joint_torques_Nm()
+        for i, f in enumerate(hand.fingers):
+            for j in range(stage + 1, f.n_joints):
+                driver.command(i, j, PositionCommand(float(q[i, j])))
+        n = max(1, round(ramp_s / period))
+        for k in range(1, n + 1):
+            for i, f in enumerate(hand.fingers):
+                for j in range(min(stage, f.n_joints - 1) + 1):
+                    t_j = float(tau[i, j])
+                    if j == stage:
+                        t0 = float(start[i, j]) if math.isfinite(start[i, j]) else 0.0
+                        t_j = t0 + (t_j - t0) * (k / n)
+                    driver.command(i, j, TorqueCommand(t_j))
+            if k < n:
+                driver.wait(period)
+        settled.append(wait_settled(driver, max_s=settle_max_s))
+    return tuple(settled)

@@ -22,7 +22,10 @@ slider comes down while every fingertip is kept where it is in the world (closed
 joint fixed): the object stays resting on the fingertips and the fingers fold round it, until the
 palm ON/OFF sensor reports the object's top. The object, caged between palm and fingertips, is then
 carried back up by the same distance (the table clearance the approach had), and constant torque
-closes the envelope with the object already at the palm.
+closes the envelope with the object already at the palm, link by link from the palm outwards
+(``PalmCarry.proximal_first``, :func:`robot.strategies.base.close_proximal_first`): one ramp on
+every joint curled the unloaded distal links in first, and they pushed the object off the palm or
+left the proximal links standing off it.
 """
 
 from __future__ import annotations
@@ -40,6 +43,7 @@ from robot.strategies.base import (
     PhaseLog,
     Strategy,
     check_positive,
+    close_proximal_first,
     hold_position,
     lower_table,
     normalised_torques_Nm,
@@ -109,15 +113,23 @@ class PalmCarry:
             quasi-static, the fingertips carry the object's weight while the fingers fold).
         lift_speed_mm_per_s: Hand speed while the caged object is carried back up [mm/s].
         settle_s: Wait after each motion [s].
+        proximal_first: Close the envelope link by link from the palm outwards
+            (:func:`robot.strategies.base.close_proximal_first`) instead of one torque ramp on
+            every joint: with the object caged at the palm, the proximal links then press it
+            against the palm before the distal links curl under it.
+        stage_settle_s: Longest wait for each stage of that closure [s].
     """
 
     descend_speed_mm_per_s: float = 10.0
     lift_speed_mm_per_s: float = 20.0
     settle_s: float = 0.1
+    proximal_first: bool = True
+    stage_settle_s: float = 1.0
 
     def __post_init__(self) -> None:
         check_positive("descend_speed_mm_per_s", self.descend_speed_mm_per_s)
         check_positive("lift_speed_mm_per_s", self.lift_speed_mm_per_s)
+        check_positive("stage_settle_s", self.stage_settle_s)
         if not (math.isfinite(self.settle_s) and self.settle_s >= 0):
             raise InvalidCommand(f"`settle_s` must be >= 0, got {self.settle_s!r}")
 
@@ -386,8 +398,13 @@ def dam_after_contact(
     with log.phase(driver, "grasp"):
         # Soft start from the torques the SPCM servos were giving (no jolt at the mode switch,
         # as in robot.strategies.dam).
-        ramp_torques(driver, normalised_torques_Nm(driver, tau_norm, mass_kg),
-                     duration_s=torque_ramp_s)
+        tau = normalised_torques_Nm(driver, tau_norm, mass_kg)
+        if carry is not None and carry.proximal_first:
+            log.notes["closure_settled"] = "/".join(
+                str(int(v)) for v in close_proximal_first(driver, tau, ramp_s=torque_ramp_s,
+                                                         settle_max_s=carry.stage_settle_s))
+        else:
+            ramp_torques(driver, tau, duration_s=torque_ramp_s)
         log.notes["grasp_settled"] = wait_settled(driver, max_s=grasp_max_s)
         log.notes["palm_contact_after_grasp"] = driver.palm_contact()
     with log.phase(driver, "table_down"):

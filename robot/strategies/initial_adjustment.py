@@ -331,9 +331,13 @@ def initial_adjustment(
                                  speed_mm_per_s=motion.speed_mm_per_s,
                                  contact_torque_Nm=motion.insert_torque_Nm)
         inserted = bool(ins[inserter])
-        # the pusher leaves the top and goes down to the table beside the inserter
+        # the pusher leaves the face and goes down to the table beside the inserter. It first
+        # moves out to where it rose in find_p_top (``back_off_mm`` outside the near face at the
+        # table): the tilt moved the near edge inwards, so the way down there is clear. Coming
+        # down just off the contact point, it landed on the raised near edge of a triangle and
+        # pushed the object flat again.
         a, d = tip_ad(driver, pusher)
-        move_tips(driver, {pusher: (a + motion.back_off_mm, d)},
+        move_tips(driver, {pusher: (max(a + motion.back_off_mm, a_out), d)},
                   speed_mm_per_s=motion.speed_mm_per_s)
         insert_along_table(driver, [pusher], z_table, x_limit,
                            speed_mm_per_s=motion.speed_mm_per_s, contact_torque_Nm=thr)

@@ -25,13 +25,38 @@ DEFAULT_D_OBJ: tuple[float, ...] = (0.8, 1.2, 1.6, 2.4, 3.2)
 MapFn = Callable[[Callable[[dict[str, Any]], dict[str, Any]], list], list]
 
 
+def plan_kit(column: Any, hand: Any, /, *, plan: Any = None) -> Any:
+    """The :class:`~robot.strategies.ggs_executor.StrategyKit` with the parameters
+    :func:`transfer.plan.make_plan` chooses for ``column`` (``plan``: an already made plan): the
+    SPCM k_theta / delta_theta_p / ramp rate from the lift map, the constant-torque commands, the
+    dither, and the palm-to-object motion after the DAM lift
+    (:class:`robot.strategies.dither.PalmCarry`: under large friction the object cannot slide up
+    the links to the palm, so the palm comes down to it; the envelope then closes from the palm
+    outwards).
+
+    Raises:
+        transfer.exceptions.Unreachable: the plan finds that the hand cannot envelop the object.
+    """
+    from robot.strategies.dither import PalmCarry, SpcmRamp
+    from robot.strategies.ggs_executor import StrategyKit
+    from transfer.plan import make_plan
+
+    plan = make_plan(column, hand) if plan is None else plan
+    sp = plan.spcm
+    ramp = SpcmRamp() if sp is None else SpcmRamp(
+        k_theta_Nm_per_rad=sp.k_theta_Nm_per_rad, delta_theta_p_deg=sp.delta_theta_p_deg,
+        ramp_rate_deg_per_s=sp.ramp_rate_deg_per_s)
+    return StrategyKit(mass_kg=column.mass_kg,
+                       tau_norm=tuple(float(v) for v in plan.torque.normalized), ramp=ramp,
+                       dither=plan.dither, carry=PalmCarry())
+
+
 def cell_strategy(column: Any, hand: Any, strategy: str, /) -> tuple[str, Any, dict[str, Any]]:
     """The strategy a cell runs, with the parameters :func:`transfer.plan.make_plan` chooses for
     ``column``: SPCM k_theta / delta_theta_p / ramp rate from the lift map, the constant-torque
     commands, the dither. ``strategy`` ``dam`` runs the DAM alone (no initial adjustment, no
-    dither; Fig. 5.1), ``ggs`` the plan's GGS branch (Fig. 5.5) with the palm-to-object motion
-    after the DAM lift (:class:`robot.strategies.dither.PalmCarry`: under large friction the
-    object cannot slide up the links to the palm, so the palm comes down to it).
+    dither; Fig. 5.1), ``ggs`` the plan's GGS branch (Fig. 5.5) through :func:`plan_kit` (with
+    the palm-to-object motion after the DAM lift and the palm-outwards closure).
 
     Returns:
         (chosen strategy name, the runnable strategy, plan values for the frame row).
@@ -41,8 +66,6 @@ def cell_strategy(column: Any, hand: Any, strategy: str, /) -> tuple[str, Any, d
     """
     from robot.strategies.approach import ApproachParams
     from robot.strategies.dam import DamGrasp
-    from robot.strategies.dither import PalmCarry, SpcmRamp
-    from robot.strategies.ggs_executor import StrategyKit
     from transfer.plan import make_plan
 
     plan = make_plan(column, hand)
@@ -61,11 +84,7 @@ def cell_strategy(column: Any, hand: Any, strategy: str, /) -> tuple[str, Any, d
                                ramp_rate_deg_per_s=sp.ramp_rate_deg_per_s,
                                tau_norm=tau_norm, mass_kg=column.mass_kg), info
     chosen = plan.strategies[0].name
-    ramp = SpcmRamp() if sp is None else SpcmRamp(
-        k_theta_Nm_per_rad=sp.k_theta_Nm_per_rad, delta_theta_p_deg=sp.delta_theta_p_deg,
-        ramp_rate_deg_per_s=sp.ramp_rate_deg_per_s)
-    kit = StrategyKit(mass_kg=column.mass_kg, tau_norm=tau_norm, ramp=ramp, dither=plan.dither,
-                      carry=PalmCarry())
+    kit = plan_kit(column, hand, plan=plan)
     return chosen, kit.make(chosen, column.h_object_mm), info
 
 

@@ -11,6 +11,7 @@ from robot.strategies.initial_adjustment import InitialAdjustmentGrasp
 from robot.strategies.regrasping import RegraspingGrasp
 from robot.strategies.sliding import SlidingGrasp
 from robot.success import judge
+from robot.sweeps.objects import plan_kit
 from transfer import Column, DitherParams, Hand, ggs_plan, section_from_height
 
 HAND = Hand()
@@ -41,8 +42,8 @@ def test_ggs_grasps_by_the_branch_of_fig_5_2(shape, h, chosen):
     g = ggs_plan(col, HAND, dither=DitherParams(amplitude_deg=1.5))
     assert g.strategy == chosen
     d = MujocoHand(HAND, col, time_limit_s=30)
-    res = run_ggs(d, g, StrategyKit(mass_kg=col.mass_kg), lambda drv: judge(drv).success,
-                  h_object_mm=h)
+    # the plan's parameters (SPCM from the lift map, palm carry), as the sweep and replay run it
+    res = run_ggs(d, g, plan_kit(col, HAND), lambda drv: judge(drv).success, h_object_mm=h)
     assert res.success and res.strategies == (chosen,)
     assert res.trace[0]["d_robot"] == pytest.approx(g.d_robot)
     assert res.attempts[0].outcome == "success"

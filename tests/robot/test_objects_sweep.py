@@ -44,7 +44,9 @@ def test_ggs_adds_the_initial_adjustment_for_the_rectangle():
     ggs = objects_sweep("ggs", shapes=("rectangle",), d_obj=(3.2,), surfaces=("paper",))
     row = ggs.loc[0]
     assert row["chosen"] == "dam_rotating" and bool(row["success"])
-    assert row["lifted_in"].startswith("insert")  # the adjustment tilted it before the SPCM
+    # after the adjustment the object rests on its far edge with the inserted finger under the
+    # raised side (not lifted off the table); the DAM's SPCM then lifts it
+    assert row["lifted_in"].startswith("spcm")
 
 
 def test_bad_arguments():
