@@ -15,9 +15,16 @@ For an object too small for a fingertip to get under it (``d_robot < pi D_tip / 
    hooking pair (Fig. 2.18(c)).
 5. ``swing``: finger 0 swings round the object at that clearance (Fig. 2.18(d)).
 6. ``insert``: finger 0 moves in under the object until contact (Fig. 2.18(e)).
-7. ``rolling`` (C_2 only): the pair flexes under a larger torque while finger 0 holds still as a
-   support, so the object rolls towards the palm instead of having to slide (the friction is too
-   large for sliding).
+7. C_2 only, the lifting motion that carries the object to the palm (the friction is too large
+   for it to slide up the links). Default ``c2_lift="palm_carry"``: the palm is brought to the
+   object (:func:`robot.strategies.dither.carry_to_palm`, phases ``palm_descent`` /
+   ``cage_lift``): the hand slider comes down while every fingertip is kept where it is, so the
+   object stays on the hooking and inserted tips and the fingers fold round it until the palm
+   ON/OFF sensor reports its top; the caged object is then carried back up. That is the relative
+   motion the thesis' rolling motion produces (object and palm meet without the object sliding
+   on the links). ``c2_lift="rolling"`` keeps the Group-B2 rolling motion (phase ``rolling``:
+   the pair flexes under the grasp torque while finger 0 holds still); measured, it leaves the
+   rubber object stuck on the links 5-18 mm below the palm (I_b 2.5-4.6).
 8. ``grasp``: constant torque control envelops the object, Fig. 2.18(f); ``table_down`` checks it.
 
 Every decision uses encoders, joint torques and the slider positions only; the motions are in
@@ -44,6 +51,7 @@ from robot.strategies.base import (
     normalised_torques_Nm,
     wait_settled,
 )
+from robot.strategies.dither import PalmCarry, carry_to_palm
 from robot.strategies.sliding import ReleaseCheck, check_tau_norm
 
 # Re-exported: the initial adjustment motion and the flow executor import these from here.
@@ -62,8 +70,11 @@ from robot.strategies.tips import (  # noqa: F401
     tip_x_mm,
 )
 
-
 # ------------------------------------------------------------------------------- strategy
+#: Lifting motions of group C_2 (:attr:`RegraspingGrasp.c2_lift`).
+C2_LIFTS: tuple[str, ...] = ("palm_carry", "rolling")
+
+
 @dataclass(frozen=True)
 class RegraspParams:
     """Motion parameters of the regrasping-based grasp.
@@ -119,7 +130,10 @@ class RegraspingGrasp(Strategy):
     Attributes:
         approach: Approach-phase parameters.
         motion: Pick-up / hook / insertion parameters.
-        rolling: Use the rolling motion before the constant torque (group C_2).
+        rolling: Group C_2: a lifting motion (``c2_lift``) before the constant torque.
+        c2_lift: C_2 lifting motion: ``"palm_carry"`` (bring the palm to the object, module
+            docstring) or ``"rolling"`` (the Group-B2 rolling motion).
+        carry: Parameters of the palm carry.
         tau_norm: Normalised torques of the constant-torque phase (default: the plan's
             ``torque_norm`` (20, 10, 10); (2, 1.5) cannot draw the object to the palm).
         mass_kg: Object mass used for the normalisation [kg].
@@ -130,6 +144,8 @@ class RegraspingGrasp(Strategy):
     approach: ApproachParams
     motion: RegraspParams = RegraspParams()
     rolling: bool = False
+    c2_lift: str = "palm_carry"
+    carry: PalmCarry = PalmCarry()
     tau_norm: tuple[float, ...] = (20.0, 10.0, 10.0)
     mass_kg: float = 0.04
     grasp_max_s: float = 3.0
@@ -141,6 +157,8 @@ class RegraspingGrasp(Strategy):
         check_tau_norm(self.tau_norm)
         check_positive("mass_kg", self.mass_kg)
         check_positive("grasp_max_s", self.grasp_max_s)
+        if self.c2_lift not in C2_LIFTS:
+            raise InvalidCommand(f"`c2_lift` must be one of {C2_LIFTS}, got {self.c2_lift!r}")
 
     @property
     def label(self) -> str:
@@ -153,10 +171,15 @@ class RegraspingGrasp(Strategy):
             return
         if not regrasp(driver, out, self.approach.h_object_mm, self.motion, log):
             return
+        roll = self.rolling and self.c2_lift == "rolling"
+        if self.rolling and not roll:
+            log.notes["palm_carry"] = carry_to_palm(
+                driver, self.carry, log, h_object_mm=self.approach.h_object_mm,
+                table_z_mm=out.table_z_mm)
         finish_with_torque(
             driver, log, tau_norm=self.tau_norm, mass_kg=self.mass_kg,
             grasp_max_s=self.grasp_max_s, release=self.release,
-            rolling=self.motion if self.rolling else None,
+            rolling=self.motion if roll else None,
         )
 
 

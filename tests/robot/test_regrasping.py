@@ -37,15 +37,20 @@ def test_c1_regrasp_envelops_a_16mm_paper_cylinder():
     assert abs(r.object_xz_mm[0]) < 3.0  # balanced pinch: no sideways push, no twist
 
 
-def test_c2_regrasp_keeps_the_small_rubber_cylinder_in_the_hand():
-    # Not an envelope yet (the rubber object sticks to the links below the palm, I_b > 1.6), but
-    # the balanced pinch no longer twists it out of the hand: it is held after the table drops.
+def test_c2_palm_carry_brings_the_rubber_cylinder_to_the_palm():
+    # Under mu 1.2 the object cannot slide up the links: without the palm carry (and with the
+    # Group-B2 rolling motion) it stayed stuck on them 5-18 mm below the palm, I_b 2.5-4.6. The
+    # palm carry brings the palm down to it (stopped by the palm ON/OFF sensor), so the final
+    # grasp starts and ends with the object against the palm.
     col = Column.from_mu(section_from_height("circle", 8.0), 1.2)
     h = MujocoHand(HAND, col, time_limit_s=20.0)
     r = run_strategy(h, RegraspingGrasp(ApproachParams(8.0), rolling=True))
     assert r.status == "ok"
-    assert [p.phase for p in r.phases] == PHASES + ["rolling", "grasp", "table_down"]
-    assert r.notes["pick_up_held"] and r.held
+    assert [p.phase for p in r.phases] == PHASES + [
+        "palm_descent", "cage_lift", "grasp", "table_down"]
+    assert r.notes["pick_up_held"] and r.notes["palm_carry"] and r.held
+    assert r.notes["palm_contact_after_grasp"]
+    assert r.I_b <= 1.6, r.I_b  # at the palm (I_b 2.53 with the rolling motion)
 
 
 def test_bad_parameters_are_rejected():
@@ -53,6 +58,8 @@ def test_bad_parameters_are_rejected():
         RegraspParams(hook_deg=120.0)
     with pytest.raises(InvalidCommand, match="carry_depth_mm"):
         RegraspParams(carry_depth_mm=0.0)
+    with pytest.raises(InvalidCommand, match="c2_lift"):
+        RegraspingGrasp(ApproachParams(8.0), rolling=True, c2_lift="slide")
     assert RegraspingGrasp(ApproachParams(8.0), rolling=True).label == "regrasping_rolling"
     log = PhaseLog()
     assert log.records == []
