@@ -95,63 +95,18 @@ def test_simulate_writes_the_result_json(tmp_path):
     assert res["phases"][0]["phase"] == "open" and res["sim_steps"] > 1000
 
 
+def _dam_args(out, *extra: str, mu: str = "0.1") -> list[str]:
+    return ["simulate", "--shape", "circle", "--h-object-mm", "20", "--mu", mu,
+            "--strategy", "dam", *extra, "--out", str(out)]
+
+
 def test_simulate_timeout_and_bad_parameters(tmp_path, capsys):
     out = tmp_path / "r.json"
-    assert (
-        main(
-            [
-                "simulate",
-                "--shape",
-                "circle",
-                "--h-object-mm",
-                "20",
-                "--mu",
-                "0.1",
-                "--strategy",
-                "dam",
-                "--max-sim-s",
-                "0.2",
-                "--out",
-                str(out),
-            ]
-        )
-        == 0
-    )
+    assert main(_dam_args(out, "--max-sim-s", "0.2")) == 0
     assert json.loads(out.read_text())["status"] == "timeout"
-    rc = main(
-        [
-            "simulate",
-            "--shape",
-            "circle",
-            "--h-object-mm",
-            "20",
-            "--mu",
-            "0.1",
-            "--strategy",
-            "dam",
-            "--delta-theta-p-deg",
-            "-5",
-            "--out",
-            str(out),
-        ]
-    )
+    rc = main(_dam_args(out, "--delta-theta-p-deg", "-5"))
     assert rc == 2 and "delta_theta_p" in capsys.readouterr().err
-    rc = main(
-        [
-            "simulate",
-            "--shape",
-            "circle",
-            "--h-object-mm",
-            "20",
-            "--mu",
-            "-1",
-            "--strategy",
-            "dam",
-            "--out",
-            str(out),
-        ]
-    )
-    assert rc == 2
+    assert main(_dam_args(out, mu="-1")) == 2
 
 
 def test_simulate_renders_a_headless_video(tmp_path):
