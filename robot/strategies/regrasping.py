@@ -8,7 +8,9 @@ For an object too small for a fingertip to get under it (``d_robot < pi D_tip / 
    lies in the plane between them); every tip is pushed ``squeeze_mm`` past contact on
    set-points, the hand rises by about one fingertip diameter and the pinched tips carry the
    object up to ``carry_depth_mm`` below the base joints, where the fingers are flexed enough
-   for their distal links to pass under it (Fig. 2.18(a)).
+   for their distal links to pass under it (Fig. 2.18(a)). The object counts as held when the
+   settled single finger still carries a load (:func:`pick_up_held`): a polygon may have wedged
+   up out of the squeeze and rest on the tips rather than being pinched.
 3. ``hook``: the pair swings round under the object's near half (``hook_deg`` below the
    horizontal, distal joints at ``hook_distal_deg``) while finger 0 keeps pressing (Fig. 2.18(b)).
 4. ``release``: finger 0 backs off to the contact plus a clearance; the object settles on the
@@ -97,6 +99,10 @@ class RegraspParams:
         contact_torque_Nm: Torque change that signals a contact [N m].
         rolling_gain: C_2: torque factor of the right fingers during the rolling motion [-].
         rolling_s: C_2: duration of the rolling motion [s].
+        hold_torque_Nm: Least settled joint torque of the single finger after the carry that
+            says the tips still carry the object [N m] (:func:`pick_up_held`; unloaded, the
+            gravity-compensated finger reads < 1e-4 N m, a 40 g object resting on the tips
+            gives >= 0.01 N m).
     """
 
     squeeze_mm: float = 1.5
@@ -110,10 +116,12 @@ class RegraspParams:
     contact_torque_Nm: float = 0.01
     rolling_gain: float = 1.0
     rolling_s: float = 0.5
+    hold_torque_Nm: float = 0.003
 
     def __post_init__(self) -> None:
         for name in ("squeeze_mm", "carry_depth_mm", "swing_mm", "speed_mm_per_s",
-                     "lift_speed_mm_per_s", "contact_torque_Nm", "rolling_gain", "rolling_s"):
+                     "lift_speed_mm_per_s", "contact_torque_Nm", "rolling_gain", "rolling_s",
+                     "hold_torque_Nm"):
             check_positive(name, getattr(self, name))
         if self.lift_mm is not None:
             check_positive("lift_mm", self.lift_mm)
@@ -217,14 +225,8 @@ def regrasp(
         drive_tips(driver, lambda i, s: (start[i][0], start[i][1] - s * rise, theta[i]), pinch,
                    rise, speed_mm_per_s=speed)
         obj = HeldObject(x_c, d_c - rise, r_obj + hand.r_tip_mm - motion.squeeze_mm)
-        driver.wait(0.1)
-        # still pressing on something (a dropped object lets the tips reach their set-points,
-        # where the servos give no torque), and the tips have not closed past each other
-        tau = driver.joint_torques_Nm()
-        gap_tips = abs(tip_x_mm(driver, pair[0]) - tip_x_mm(driver, single[0]))
-        held = gap_tips > hand.d_tip_mm and float(np.nanmax(np.abs(tau[single[0]]))) > (
-            2.0 * motion.contact_torque_Nm)
-        log.notes["pick_up_held"] = bool(held)
+        held = pick_up_held(driver, single, pair, motion)
+        log.notes["pick_up_held"] = held
     if not held:
         return False
     phi, th = math.radians(motion.hook_deg), math.radians(motion.hook_distal_deg)
@@ -248,6 +250,34 @@ def regrasp(
                         contact_torque_Nm=motion.contact_torque_Nm)
         log.notes["inserted"] = int(sum(hit.values()))
     return True
+
+
+def pick_up_held(
+    driver: HandDriver, single: list[int], pair: list[int], motion: RegraspParams, /
+) -> bool:
+    """Whether the pinching tips still carry the object after the carry (sensors only).
+
+    The fingers are gravity-compensated, so once the servos have settled an unloaded finger
+    reads no joint torque (below 1e-4 N m in the simulation): any object the tips carry loads
+    the single finger by at least ``hold_torque_Nm``. The load need not be a firm pinch: a
+    polygon pinched below its widest section (a hexagon's corners lie at mid-height, above the
+    tip centres) wedges up out of the squeeze until the tips reach their set-points and then
+    rests on them, which loads the single finger with only m g / (2 tan 30 deg) ~ 0.34 N
+    horizontally (0.011-0.013 N m), below the former 0.02 N m pinch threshold. The tips must
+    also still lie apart by more than a tip diameter (they have not closed past each other).
+
+    Args:
+        driver: The hand, after the carry.
+        single: The single pinching finger (one index).
+        pair: The pinching pair.
+        motion: Gives ``hold_torque_Nm``.
+    """
+    hand = driver.hand
+    wait_settled(driver, tol_rad=1e-3, window_s=0.05, min_s=0.1, max_s=0.5)
+    tau = driver.joint_torques_Nm()
+    gap_tips = abs(tip_x_mm(driver, pair[0]) - tip_x_mm(driver, single[0]))
+    load = float(np.nanmax(np.abs(tau[single[0]])))
+    return bool(gap_tips > hand.d_tip_mm and load > motion.hold_torque_Nm)
 
 
 def rolling_motion(driver: HandDriver, tau_Nm: np.ndarray, motion: RegraspParams, /) -> None:

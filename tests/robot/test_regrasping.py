@@ -53,11 +53,38 @@ def test_c2_palm_carry_brings_the_rubber_cylinder_to_the_palm():
     assert r.I_b <= 1.6, r.I_b  # at the palm (I_b 2.53 with the rolling motion)
 
 
+def test_hexagon_resting_on_the_tips_counts_as_held():
+    # A hexagon's corners lie at mid-height, above the fingertip centres (r_tip = 5 mm above the
+    # table): its lower faces lean 30 deg, tan 30 = 0.58 > mu 0.4, so it wedges up out of the
+    # squeeze and rests on the tips, loading them with only ~0.01 N m. The former 0.02 N m pinch
+    # threshold called that a drop and stopped with the object 55 mm up (I_b 4.3).
+    col = Column.from_mu(section_from_height("hexagon", 16.0), 0.4)
+    h = MujocoHand(HAND, col, time_limit_s=20.0)
+    r = run_strategy(h, RegraspingGrasp(ApproachParams(16.0)))
+    assert r.notes["pick_up_held"]
+    assert [p.phase for p in r.phases] == PHASES + ["grasp", "table_down"]
+    assert r.held and r.notes["palm_contact_after_grasp"]
+    assert r.I_b <= 1.2, r.I_b  # at the palm
+
+
+def test_pinched_paper_triangle_is_not_lifted_and_the_check_says_so():
+    # A triangle's faces lean 30 deg from the vertical: the pinch presses it into the table and
+    # friction (mu 0.4 < tan 30 deg) cannot lift it, so the settled tips carry no load.
+    col = Column.from_mu(section_from_height("triangle", 12.0), 0.4)
+    h = MujocoHand(HAND, col, time_limit_s=20.0)
+    r = run_strategy(h, RegraspingGrasp(ApproachParams(12.0)))
+    assert r.notes["pick_up_held"] is False
+    assert [p.phase for p in r.phases][-1] == "pick_up"
+    assert not r.lifted
+
+
 def test_bad_parameters_are_rejected():
     with pytest.raises(InvalidCommand, match="hook_deg"):
         RegraspParams(hook_deg=120.0)
     with pytest.raises(InvalidCommand, match="carry_depth_mm"):
         RegraspParams(carry_depth_mm=0.0)
+    with pytest.raises(InvalidCommand, match="hold_torque_Nm"):
+        RegraspParams(hold_torque_Nm=-1.0)
     with pytest.raises(InvalidCommand, match="c2_lift"):
         RegraspingGrasp(ApproachParams(8.0), rolling=True, c2_lift="slide")
     assert RegraspingGrasp(ApproachParams(8.0), rolling=True).label == "regrasping_rolling"
