@@ -5,8 +5,9 @@ A run succeeds when, at the end (after the table slider has been lowered):
 * the object is held: it touches the hand and not the table (``gt_*`` contact sensors), and
 * the enveloping-grasp condition holds (:func:`envelope_verdict`): eq. 2.1-2.3
   (:func:`transfer.success.success_indices`, with p_B and the encoder angles) with the per-shape
-  thresholds of :func:`transfer.success.default_thresholds` (Sec. 2.3.1: a cylinder touching all
-  links and the palm gives I_a = 0, polygons need larger thresholds), and every finger reaching
+  and per-size thresholds of :func:`transfer.success.default_thresholds` (Sec. 2.3.1: a cylinder
+  touching all links and the palm gives I_a = 0, polygons and objects too small to wrap without
+  the palm need larger thresholds), and every finger reaching
   below p_B (the check :func:`transfer.success.can_envelop` makes: a hand resting on top of an
   object satisfies eq. 2.1 but holds nothing), and every finger touching the object with at least
   two of its links. The last check rejects scoop / hook holds, where one finger presses on the
@@ -152,7 +153,8 @@ def envelope_verdict(
         pose: p_B (x, z) [mm] in the same frame, rotation [deg].
         column: The object (its shape selects the thresholds).
         hand: The hand.
-        thresholds: (I_ae, I_be); default :func:`transfer.success.default_thresholds`.
+        thresholds: (I_ae, I_be); default :func:`transfer.success.default_thresholds` of the
+            column's shape and height (small objects: the palm keeps the distal links off them).
         min_links_in_contact: Links of every finger that must touch the object [-].
         contact_tol_mm: Largest link-object surface gap counted as contact [mm] (soft contacts,
             encoder resolution).
@@ -163,7 +165,9 @@ def envelope_verdict(
         )
     if not (math.isfinite(contact_tol_mm) and contact_tol_mm >= 0):
         raise InvalidCommand(f"`contact_tol_mm` must be >= 0 [mm], got {contact_tol_mm!r}")
-    i_ae, i_be = default_thresholds(column.shape) if thresholds is None else thresholds
+    i_ae, i_be = (
+        default_thresholds(column.shape, column.h_object_mm) if thresholds is None else thresholds
+    )
     si = success_indices(posture, pose, column, hand, i_ae=i_ae, i_be=i_be)
     details = dict(si.details)
     below = [bool(float(q[:, 1].min()) < pose.z_mm) for q in finger_points(hand, posture)]

@@ -40,50 +40,38 @@ from typing import Any
 import numpy as np
 
 from transfer.column import Column
+from transfer.envelope import (
+    ENVELOPE_THRESHOLDS,
+    I_A_TOLERANCE,
+    I_AE_DEFAULT,
+    I_BE_DEFAULT,
+    IDEAL_ENVELOPE_TABLE,
+    JOINT_LIMIT_DEG,
+    PALM_THICKNESS_MM,
+    close_fingers,
+    default_thresholds,
+    highest_free_pose,
+)
 from transfer.exceptions import InvalidParameter
 from transfer.geometry import (
     ObjectPose,
     inscribed_diameter_worst_mm,
     point_segment_distance,
-    segment_section_distance,
     segment_segment_distance,
 )
-from transfer.hand import Finger, Hand
+from transfer.hand import Hand
 from transfer.kinematics import joint_positions
 
-I_AE_DEFAULT = 1.0
-I_BE_DEFAULT = 1.6
+__all__ = [
+    "ENVELOPE_THRESHOLDS", "I_AE_DEFAULT", "I_AE_WORST_DEFAULT", "I_A_TOLERANCE", "I_BE_DEFAULT",
+    "I_BE_WORST_DEFAULT", "IDEAL_ENVELOPE_TABLE", "HandPosture", "ObjectPose", "SuccessIndices",
+    "as_posture",
+    "can_envelop", "default_thresholds", "envelop_posture", "finger_points", "fingertip_gap_mm",
+    "palm_segment", "success_indices", "worst_case_indices",
+]
+
 I_AE_WORST_DEFAULT = 2.5
 I_BE_WORST_DEFAULT = 2.5
-
-#: Tolerance added to the ideal envelopes' largest I_a. The link-by-link closing of
-#: :func:`envelop_posture` makes every link touch; constant torque control closes all joints at
-#: once, so the distal link curls in before the middle one arrives and the middle link of a firm
-#: envelope stands off the object: 12 mm (0.38 H) for a 32 mm cylinder, 11 mm (0.69 H) for a
-#: 16 mm one in the simulated hand. 0.75 allows one such link per finger.
-I_A_TOLERANCE = 0.75
-
-#: Per-shape (I_ae, I_be) of eq. 2.1 ("we have to choose the thresholds carefully", Sec. 2.3.1).
-#: I_ae = the largest I_a of the ideal envelopes (:func:`envelop_posture`, H = 8-32 mm, the object
-#: held with its top at the palm or up to 0.3 H lower, rotated by 0-30 deg for the hexagon, 0-45
-#: deg for the square, 0-60 deg for the triangle; L_gap < H) plus :data:`I_A_TOLERANCE`, rounded up
-#: to 0.05: circle 0 -> 0.75, hexagon 0.23 -> 1.0, square 0.61 -> 1.4, triangle 0.52 -> 1.3.
-#: I_be = the largest I_b of the same envelopes, rounded up to 0.05 (a circle 0.3 H below the
-#: palm: 1.6; a vertex towards the palm is farther: hexagon 1.76, square 2.01, triangle 1.93).
-#: tests/robot/test_success_judgement.py recomputes the ideal envelopes against these values.
-ENVELOPE_THRESHOLDS: dict[str, tuple[float, float]] = {
-    "circle": (0.75, 1.6),
-    "hexagon": (1.0, 1.8),
-    "rectangle": (1.4, 2.05),
-    "square": (1.4, 2.05),
-    "triangle": (1.3, 1.95),
-}
-
-
-def default_thresholds(shape: str, /) -> tuple[float, float]:
-    """(I_ae, I_be) for a section shape (:data:`ENVELOPE_THRESHOLDS`); other shapes get the
-    shape-independent defaults (:data:`I_AE_DEFAULT`, :data:`I_BE_DEFAULT`)."""
-    return ENVELOPE_THRESHOLDS.get(shape, (I_AE_DEFAULT, I_BE_DEFAULT))
 
 
 @dataclass(frozen=True)
@@ -344,14 +332,18 @@ def envelop_posture(
     *,
     object_pose: ObjectPose | None = None,
     z_palm_mm: float = 0.0,
-    q_max_deg: float = 170.0,
+    q_max_deg: float = JOINT_LIMIT_DEG,
     n_samples: int = 340,
+    avoid_palm: bool = True,
+    palm_thickness_mm: float = PALM_THICKNESS_MM,
 ) -> HandPosture:
     """Close every finger link by link round an object held against the palm.
 
     Joint 1 flexes (the distal joints straight) until some link touches the object, then joint 2,
     and so on: the final posture of constant torque control on a fixed object (Fig. 2.13(a)).
-    Used to check that a hand can envelop an object and to calibrate the thresholds.
+    The posture is reachable: joints stop at ``q_max_deg`` and links 2..m at the palm box
+    (:func:`transfer.envelope.close_fingers`). Used to check that a hand can envelop an object
+    and to calibrate the thresholds.
 
     Args:
         column: The object.
@@ -359,70 +351,21 @@ def envelop_posture(
         object_pose: Where the object is; default: resting pose, as high under the palm as the
             open fingers allow (the top touches the palm when it fits between the finger bases).
         z_palm_mm: Palm height [mm].
-        q_max_deg: Joint limit for every joint [deg].
+        q_max_deg: Joint limit for every joint [deg] (default: the simulated hand's).
         n_samples: Angle samples per joint before bisection.
+        avoid_palm: Links 2..m stop at the palm (False: the palm is ignored).
+        palm_thickness_mm: Palm box thickness above the base joints [mm].
     """
-    sec = column.section
-    r = hand.r_tip_mm
     if object_pose is None:
-        object_pose = _highest_free_pose(column, hand, z_palm_mm)
-    q_all: list[tuple[float, ...]] = []
-    for f in hand.fingers:
-        q = np.zeros(f.n_joints)
-        for k in range(f.n_joints):
-            grid = np.linspace(q[k], math.radians(q_max_deg), n_samples)
-
-            def link_gaps(
-                angles: np.ndarray, k: int = k, q: np.ndarray = q, f: Finger = f
-            ) -> np.ndarray:
-                qs = np.repeat(q[None, :], len(angles), axis=0)
-                qs[:, k] = angles
-                pts = joint_positions(f, qs, z_palm_mm=z_palm_mm)
-                return segment_section_distance(pts[:, k:-1], pts[:, k + 1 :], sec, object_pose)
-
-            d = link_gaps(grid)
-            # A link already touching (e.g. at the round base joint) blocks only if it goes deeper.
-            limit = np.where(d[0] > r, r, d[0] - 1e-6)
-            hit = np.any(d < limit, axis=-1)
-            if not hit.any():
-                q[k] = grid[-1]
-                continue
-            first = int(np.argmax(hit))
-            if first == 0:
-                continue
-            lo, hi = grid[first - 1], grid[first]
-            for _ in range(30):
-                mid = 0.5 * (lo + hi)
-                if np.any(link_gaps(np.array([mid]))[0] < limit):
-                    hi = mid
-                else:
-                    lo = mid
-            q[k] = lo
-        q_all.append(tuple(float(v) for v in q))
-    return HandPosture(tuple(q_all), z_palm_mm, 0.0)
+        object_pose = highest_free_pose(column, hand, z_palm_mm)
+    q = close_fingers(
+        column, hand, object_pose, z_palm_mm=z_palm_mm, q_max_deg=q_max_deg,
+        n_samples=n_samples, avoid_palm=avoid_palm, palm_thickness_mm=palm_thickness_mm,
+    )
+    return HandPosture(q, z_palm_mm, 0.0)
 
 
-def _highest_free_pose(column: Column, hand: Hand, z_palm_mm: float) -> ObjectPose:
-    """Resting-pose object as high as possible under the palm without entering the open links."""
-    sec = column.section
-    top = sec.height_mm - sec.bottom_offset_mm
-    open_pts = [
-        joint_positions(f, np.zeros(f.n_joints), z_palm_mm=z_palm_mm) for f in hand.fingers
-    ]
-
-    def clearance(drop: float) -> float:
-        pose = ObjectPose(0.0, z_palm_mm - top - drop, 0.0)
-        return min(
-            float(segment_section_distance(p[:-1], p[1:], sec, pose).min()) for p in open_pts
-        ) - hand.r_tip_mm
-
-    if clearance(0.0) >= 0:
-        return ObjectPose(0.0, z_palm_mm - top, 0.0)
-    lo, hi = 0.0, hand.r_tip_mm + sec.height_mm
-    for _ in range(40):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if clearance(mid) >= 0 else (mid, hi)
-    return ObjectPose(0.0, z_palm_mm - top - hi, 0.0)
+_highest_free_pose = highest_free_pose
 
 
 def as_posture(q_rad: Sequence[Sequence[float]], z_palm_mm: float, x_palm_mm: float = 0.0, /) -> (
@@ -457,11 +400,14 @@ def can_envelop(
              f"= {hand.l_r_mm - hand.d_tip_mm:.1f} mm"},
         )
         return False, fail
-    top = _highest_free_pose(column, hand, 0.0)
+    top = highest_free_pose(column, hand, 0.0)
     best: SuccessIndices | None = None
     for drop in np.linspace(0.0, 0.3 * sec.height_mm, n_drops):
         pose = ObjectPose(top.x_mm, top.z_mm - float(drop), 0.0)
-        post = envelop_posture(column, hand, object_pose=pose, n_samples=120)
+        # Palm ignored: this screens reachability (fingers below p_B) and notes eq. 2.1 with the
+        # default thresholds; the palm-avoiding search (seconds for small objects, run for every
+        # plan) only refines I_a, which the judgement's size-aware thresholds already account for.
+        post = envelop_posture(column, hand, object_pose=pose, n_samples=120, avoid_palm=False)
         si = success_indices(post, pose, column, hand, i_ae=i_ae, i_be=i_be)
         lowest = [float(p[:, 1].min()) for p in finger_points(hand, post)]
         wraps = all(z < pose.z_mm for z in lowest)

@@ -1,0 +1,411 @@
+"""Ideal enveloping postures and the thresholds of eq. 2.1 calibrated on them (Sec. 2.3.1).
+
+"For a general column object ... we have to choose the thresholds carefully." The thresholds
+(I_ae, I_be) are calibrated on *ideal envelopes*: the hand closed link by link round a fixed
+object held under the palm (:func:`close_fingers`, the final posture of constant torque control
+on a fixed object, Fig. 2.13(a)). An ideal envelope must be one the hand can reach:
+
+* every joint stays within the simulated hand's limit (:data:`JOINT_LIMIT_DEG`, the upper end of
+  ``robot.model.ModelOptions.joint_range_deg``; flexion starts at 0, so the lower end never binds);
+* no link capsule (radius ``D_tip / 2``) enters the palm, the box ``|x - x_palm| <= W_palm / 2``,
+  ``z_palm <= z <= z_palm + t`` (``t`` = :data:`PALM_THICKNESS_MM`, ``robot.model``'s palm box),
+  whose lower face contains the finger base joints. As in the MuJoCo scene, the proximal link is
+  exempt: its base joint sits on the palm's edge (the scene has no proximal-link/palm contact pair).
+
+For small objects closing round the object without the palm would put links 2-3 through the palm
+(8 mm cylinder: joint 3 2.4 mm above the palm face); with the palm the distal links stop on it and
+stand off the object, so the best reachable I_a grows as H shrinks. Hence the table
+:data:`IDEAL_ENVELOPE_TABLE` of the largest feasible ideal I_a and I_b per shape and size over
+:func:`calibration_poses`, and :func:`default_thresholds` interpolates it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from transfer.column import Column
+from transfer.exceptions import InvalidParameter
+from transfer.geometry import (
+    ObjectPose,
+    Section,
+    point_segment_distance,
+    segment_section_distance,
+    segment_segment_distance,
+)
+from transfer.hand import Finger, Hand
+from transfer.kinematics import joint_positions
+
+#: Upper joint limit of the simulated hand [deg] (``robot.model.ModelOptions.joint_range_deg``).
+JOINT_LIMIT_DEG = 150.0
+#: Palm box thickness above the base-joint plane [mm] (``robot.model.ModelOptions``).
+PALM_THICKNESS_MM = 10.0
+
+I_AE_DEFAULT = 1.0
+I_BE_DEFAULT = 1.6
+
+#: Tolerance added to the ideal envelopes' largest I_a. The link-by-link closing of
+#: :func:`close_fingers` makes every link touch where the palm allows; constant torque control
+#: closes all joints at once, so the distal link curls in before the middle one arrives and the
+#: middle link of a firm envelope stands off the object: 12 mm (0.38 H) for a 32 mm cylinder,
+#: 11 mm (0.69 H) for a 16 mm one in the simulated hand. 0.75 allows one such link per finger.
+I_A_TOLERANCE = 0.75
+
+#: Per-shape (I_ae, I_be) of eq. 2.1 for an object of unknown size. I_ae = the largest I_a of the
+#: ideal envelopes (H = 8-32 mm, :func:`calibration_poses`) plus :data:`I_A_TOLERANCE`, rounded up
+#: to 0.05: circle 0 -> 0.75, hexagon 0.23 -> 1.0, square 0.62 -> 1.4, triangle 0.52 -> 1.3.
+#: I_be = the largest I_b of the same envelopes, rounded up to 0.05 (a circle 0.3 H below the
+#: palm: 1.6; a vertex towards the palm is farther: hexagon 1.76, square 2.01, triangle 1.93).
+#: These maxima are attained by the large sizes, whose envelopes never touch the palm; they are
+#: the floor of the size-dependent thresholds.
+ENVELOPE_THRESHOLDS: dict[str, tuple[float, float]] = {
+    "circle": (0.75, 1.6),
+    "hexagon": (1.0, 1.8),
+    "rectangle": (1.4, 2.05),
+    "square": (1.4, 2.05),
+    "triangle": (1.3, 1.95),
+}
+
+#: Object rotations of the calibration pose set per shape [deg] (a symmetry period).
+CALIBRATION_ROTATIONS_DEG: dict[str, tuple[float, ...]] = {
+    "circle": (0.0,),
+    "hexagon": (0.0, 15.0, 30.0),
+    "rectangle": (0.0, 15.0, 30.0, 45.0),
+    "square": (0.0, 15.0, 30.0, 45.0),
+    "triangle": (0.0, 15.0, 30.0, 45.0, 60.0),
+}
+#: How far the object's top is below the palm in the calibration pose set [H_object].
+CALIBRATION_DROPS: tuple[float, ...] = (0.0, 0.1, 0.2, 0.3)
+
+#: Largest feasible ideal (I_a, I_b) per shape and size: rows (H_object [mm], I_a, I_b) over
+#: :func:`calibration_poses` on the thesis hand (``Hand.thesis()``, ``n_samples=120``), values
+#: rounded to 0.001. Regenerate with :func:`ideal_envelope_table`;
+#: tests/robot/test_success_judgement.py recomputes some rows.
+IDEAL_ENVELOPE_TABLE: dict[str, tuple[tuple[float, float, float], ...]] = {
+    "circle": (
+        (6.0, 1.309, 1.600), (8.0, 0.916, 1.600), (10.0, 0.755, 1.600), (12.0, 0.656, 1.600),
+        (14.0, 0.508, 1.600), (16.0, 0.380, 1.600), (18.0, 0.226, 1.600), (20.0, 0.098, 1.600),
+        (22.0, 0.040, 1.600), (24.0, 0.000, 1.600), (28.0, 0.000, 1.600), (32.0, 0.000, 1.600),
+    ),
+    "hexagon": (
+        (6.0, 1.485, 1.755), (8.0, 1.129, 1.755), (10.0, 0.971, 1.755), (12.0, 0.834, 1.755),
+        (14.0, 0.655, 1.755), (16.0, 0.470, 1.755), (18.0, 0.297, 1.755), (20.0, 0.235, 1.755),
+        (22.0, 0.201, 1.755), (24.0, 0.201, 1.755), (28.0, 0.213, 1.755), (32.0, 0.219, 1.755),
+    ),
+    # Not yet computed (the polygon searches are slow): the per-shape values apply.
+    "rectangle": (),
+    "triangle": (),
+}
+IDEAL_ENVELOPE_TABLE["square"] = IDEAL_ENVELOPE_TABLE["rectangle"]
+
+
+def _ceil_to(x: float, step: float) -> float:
+    return round(math.ceil(x / step - 1e-9) * step, 6)
+
+
+def default_thresholds(shape: str, /, h_object_mm: float | None = None) -> tuple[float, float]:
+    """(I_ae, I_be) of eq. 2.1 for a section shape and, if given, its height.
+
+    Without ``h_object_mm``: the per-shape values :data:`ENVELOPE_THRESHOLDS`. With it: I_ae = the
+    largest feasible ideal I_a at that height (:data:`IDEAL_ENVELOPE_TABLE`, linearly interpolated,
+    clamped to the table's range) plus :data:`I_A_TOLERANCE`, I_be = the largest ideal I_b, both
+    rounded up to 0.05 and never below the per-shape values (sizes whose ideal envelopes stay off
+    the palm keep them). Other shapes get :data:`I_AE_DEFAULT`, :data:`I_BE_DEFAULT`.
+
+    Args:
+        shape: Section shape (``Column.shape``).
+        h_object_mm: Object height H_object [mm], or None.
+
+    Raises:
+        InvalidParameter: ``h_object_mm`` not a positive finite number.
+    """
+    if shape not in ENVELOPE_THRESHOLDS:
+        return I_AE_DEFAULT, I_BE_DEFAULT
+    i_ae, i_be = ENVELOPE_THRESHOLDS[shape]
+    if h_object_mm is None:
+        return i_ae, i_be
+    h = float(h_object_mm)
+    if not (math.isfinite(h) and h > 0):
+        raise InvalidParameter(f"`h_object_mm` must be a positive height [mm], got {h_object_mm!r}")
+    rows = IDEAL_ENVELOPE_TABLE.get(shape, ())
+    if not rows:
+        return i_ae, i_be
+    hs, ia, ib = (np.array(c, dtype=float) for c in zip(*rows, strict=True))
+    i_a = float(np.interp(h, hs, ia))
+    i_b = float(np.interp(h, hs, ib))
+    return (max(i_ae, _ceil_to(i_a + I_A_TOLERANCE, 0.05)), max(i_be, _ceil_to(i_b, 0.05)))
+
+
+# --------------------------------------------------------------------------- palm
+
+
+def palm_box_mm(
+    hand: Hand, /, *, z_palm_mm: float, x_palm_mm: float = 0.0,
+    thickness_mm: float = PALM_THICKNESS_MM,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Lower-left and upper-right corners (x, z) of the palm box [mm]."""
+    w = hand.palm_width_mm / 2.0
+    return (np.array([x_palm_mm - w, z_palm_mm]),
+            np.array([x_palm_mm + w, z_palm_mm + thickness_mm]))
+
+
+def box_segment_distance(
+    a: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray, /
+) -> np.ndarray:
+    """Distance between segments ab (..., 2) and the axis-aligned box [lo, hi] (0 when they
+    overlap) [mm]."""
+    corners = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
+    c, d = corners, np.roll(corners, -1, axis=0)
+    dist = segment_segment_distance(a[..., None, :], b[..., None, :], c, d).min(axis=-1)
+    inside = np.all((a >= lo) & (a <= hi), axis=-1)
+    return np.where(inside, 0.0, dist)
+
+
+# --------------------------------------------------------------------------- closing
+
+
+def close_fingers(
+    column: Column,
+    hand: Hand,
+    object_pose: ObjectPose,
+    /,
+    *,
+    z_palm_mm: float = 0.0,
+    q_max_deg: float = JOINT_LIMIT_DEG,
+    n_samples: int = 340,
+    avoid_palm: bool = True,
+    palm_thickness_mm: float = PALM_THICKNESS_MM,
+) -> tuple[tuple[float, ...], ...]:
+    """Joint angles [rad] of every finger closed round a fixed object, palm and limits respected.
+
+    Every finger is first closed link by link (:func:`_close_link_by_link`, palm ignored). If one
+    of its links 2..m then enters the palm box (small objects: the distal links curl up through
+    the palm), the finger gets instead the reachable posture (joints in [0, ``q_max_deg``], no
+    link inside the object or the palm) with the smallest ``I_ai`` of eq. 2.2
+    (:func:`best_reachable_posture`): the best envelope the finger can make.
+
+    Args:
+        column: The object.
+        hand: The hand.
+        object_pose: Where the object is [mm] / [deg].
+        z_palm_mm: Palm (base joint) height [mm].
+        q_max_deg: Joint limit for every joint [deg].
+        n_samples: Angle samples per joint before bisection.
+        avoid_palm: Keep links 2..m out of the palm (False: the palm is ignored).
+        palm_thickness_mm: Palm box thickness [mm].
+    """
+    if not (math.isfinite(q_max_deg) and q_max_deg > 0):
+        raise InvalidParameter(f"`q_max_deg` must be a positive angle [deg], got {q_max_deg!r}")
+    if not (isinstance(n_samples, int) and n_samples >= 2):
+        raise InvalidParameter(f"`n_samples` must be an integer >= 2, got {n_samples!r}")
+    box = palm_box_mm(hand, z_palm_mm=z_palm_mm, thickness_mm=palm_thickness_mm)
+    q_all: list[tuple[float, ...]] = []
+    done: dict[tuple[tuple[float, ...], int, float], tuple[float, ...]] = {}
+    for f in hand.fingers:
+        q = _close_link_by_link(f, column, hand, object_pose, z_palm_mm, q_max_deg, n_samples)
+        if avoid_palm:
+            pts = joint_positions(f, np.asarray(q), z_palm_mm=z_palm_mm)
+            if float(box_segment_distance(pts[1:-1], pts[2:], *box).min()) < hand.r_tip_mm - 1e-9:
+                key = (f.link_lengths_mm, f.side, f.base_x_mm)
+                if key not in done:
+                    done[key] = best_reachable_posture(
+                        f, column, hand, object_pose, z_palm_mm=z_palm_mm, q_max_deg=q_max_deg,
+                        palm_thickness_mm=palm_thickness_mm,
+                    )
+                q = done[key]
+        q_all.append(q)
+    return tuple(q_all)
+
+
+def _close_link_by_link(
+    f: Finger, column: Column, hand: Hand, pose: ObjectPose, z_palm_mm: float, q_max_deg: float,
+    n_samples: int,
+) -> tuple[float, ...]:
+    """Joint 1 flexes (the distal joints straight) until one of its links touches the object,
+    then joint 2, and so on; a link already touching (e.g. at the round base joint) blocks only if
+    it goes deeper. Contact found on ``n_samples`` angles, then bisected."""
+    sec, r = column.section, hand.r_tip_mm
+    q = np.zeros(f.n_joints)
+    for k in range(f.n_joints):
+        grid = np.linspace(q[k], math.radians(q_max_deg), n_samples)
+
+        def link_gaps(angles: np.ndarray, k: int = k, q: np.ndarray = q) -> np.ndarray:
+            qs = np.repeat(q[None, :], len(angles), axis=0)
+            qs[:, k] = angles
+            pts = joint_positions(f, qs, z_palm_mm=z_palm_mm)
+            return segment_section_distance(pts[:, k:-1], pts[:, k + 1 :], sec, pose)
+
+        d = link_gaps(grid)
+        limit = np.where(d[0] > r, r, d[0] - 1e-6)
+        hit = np.any(d < limit, axis=-1)
+        if not hit.any():
+            q[k] = grid[-1]
+            continue
+        first = int(np.argmax(hit))
+        if first == 0:
+            continue
+        lo, hi = grid[first - 1], grid[first]
+        for _ in range(30):
+            mid = 0.5 * (lo + hi)
+            if np.any(link_gaps(np.array([mid]))[0] < limit):
+                hi = mid
+            else:
+                lo = mid
+        q[k] = lo
+    return tuple(float(v) for v in q)
+
+
+def _posture_scores(
+    f: Finger, qs: np.ndarray, column: Column, hand: Hand, pose: ObjectPose, z_palm_mm: float,
+    box: tuple[np.ndarray, np.ndarray],
+) -> np.ndarray:
+    """I_ai (N,) of postures qs (N, m) [rad]; ``inf`` where a link enters the object or (links
+    2..m) the palm box."""
+    r, h = hand.r_tip_mm, column.h_object_mm
+    pts = joint_positions(f, qs, z_palm_mm=z_palm_mm)
+    d_obj = segment_section_distance(pts[:, :-1], pts[:, 1:], column.section, pose)
+    d_palm = box_segment_distance(pts[:, 1:-1], pts[:, 2:], *box)
+    ok = np.all(d_obj >= r - 1e-9, axis=-1) & np.all(d_palm >= r - 1e-9, axis=-1)
+    l_a = point_segment_distance(pose.p_xz, pts[:, :-1], pts[:, 1:]) - r
+    i_ai = np.sum(np.abs(h / 2 - l_a), axis=-1) / h
+    return np.where(ok, i_ai, np.inf)
+
+
+def best_reachable_posture(
+    f: Finger,
+    column: Column,
+    hand: Hand,
+    object_pose: ObjectPose,
+    /,
+    *,
+    z_palm_mm: float = 0.0,
+    q_max_deg: float = JOINT_LIMIT_DEG,
+    palm_thickness_mm: float = PALM_THICKNESS_MM,
+    n_grid: int = 31,
+    n_starts: int = 40,
+) -> tuple[float, ...]:
+    """The finger posture with the smallest I_ai (eq. 2.2) among the reachable ones.
+
+    Reachable: every joint in [0, ``q_max_deg``], no link capsule inside the object, links 2..m
+    not inside the palm box. Search: a grid of ``n_grid`` angles per joint, then a pattern search
+    (steps halved down to 1e-7 rad) from the ``n_starts`` best grid postures. Deterministic.
+
+    Returns:
+        (m,) joint angles [rad]; all zero (open) if no grid posture is reachable.
+    """
+    q_max = math.radians(q_max_deg)
+    box = palm_box_mm(hand, z_palm_mm=z_palm_mm, thickness_mm=palm_thickness_mm)
+    m = f.n_joints
+    axes = [np.linspace(0.0, q_max, n_grid)] * m
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, m)
+    score = _posture_scores(f, grid, column, hand, object_pose, z_palm_mm, box)
+    order = np.argsort(score, kind="stable")[:n_starts]
+    order = order[np.isfinite(score[order])]
+    if len(order) == 0:
+        return tuple(0.0 for _ in range(m))
+    best_q, best_s = grid[order], score[order]
+    offsets = np.stack(np.meshgrid(*[np.array([-1.0, 0.0, 1.0])] * m, indexing="ij"),
+                       axis=-1).reshape(-1, m)
+    step = q_max / (n_grid - 1) / 2
+    while step > 1e-7:
+        cand = np.clip(best_q[:, None, :] + step * offsets[None], 0.0, q_max)
+        s = _posture_scores(f, cand.reshape(-1, m), column, hand, object_pose, z_palm_mm, box)
+        s = s.reshape(len(best_q), -1)
+        j = np.argmin(s, axis=1)
+        s_new = s[np.arange(len(best_q)), j]
+        better = s_new < best_s - 1e-12
+        best_q = np.where(better[:, None], cand[np.arange(len(best_q)), j], best_q)
+        best_s = np.where(better, s_new, best_s)
+        if not better.any():
+            step /= 2
+    return tuple(float(v) for v in best_q[int(np.argmin(best_s))])
+
+
+def highest_free_pose(column: Column, hand: Hand, z_palm_mm: float, /) -> ObjectPose:
+    """Resting-pose object as high as possible under the palm without entering the open links."""
+    sec = column.section
+    top = sec.height_mm - sec.bottom_offset_mm
+    open_pts = [
+        joint_positions(f, np.zeros(f.n_joints), z_palm_mm=z_palm_mm) for f in hand.fingers
+    ]
+
+    def clearance(drop: float) -> float:
+        pose = ObjectPose(0.0, z_palm_mm - top - drop, 0.0)
+        return min(
+            float(segment_section_distance(p[:-1], p[1:], sec, pose).min()) for p in open_pts
+        ) - hand.r_tip_mm
+
+    if clearance(0.0) >= 0:
+        return ObjectPose(0.0, z_palm_mm - top, 0.0)
+    lo, hi = 0.0, hand.r_tip_mm + sec.height_mm
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if clearance(mid) >= 0 else (mid, hi)
+    return ObjectPose(0.0, z_palm_mm - top - hi, 0.0)
+
+
+# --------------------------------------------------------------------------- calibration
+
+
+def top_at_palm_pose(
+    section: Section, theta_deg: float, /, *, z_palm_mm: float = 0.0, drop_mm: float = 0.0
+) -> ObjectPose:
+    """Pose rotated by ``theta_deg`` whose top is ``drop_mm`` below the palm, centred (x = 0)."""
+    v = section.vertices_mm()
+    if v is None:
+        top = section.height_mm / 2.0
+    else:
+        c, s = math.cos(math.radians(theta_deg)), math.sin(math.radians(theta_deg))
+        top = float((v[:, 0] * s + v[:, 1] * c).max())
+    return ObjectPose(0.0, z_palm_mm - top - drop_mm, theta_deg)
+
+
+def calibration_poses(section: Section, /) -> list[ObjectPose]:
+    """The calibration pose set: :data:`CALIBRATION_ROTATIONS_DEG` x :data:`CALIBRATION_DROPS`."""
+    h = section.height_mm
+    return [
+        top_at_palm_pose(section, th, drop_mm=frac * h)
+        for th in CALIBRATION_ROTATIONS_DEG.get(section.shape, (0.0,))
+        for frac in CALIBRATION_DROPS
+    ]
+
+
+def ideal_envelope_extremes(
+    shape: str, h_object_mm: float, /, *, hand: Hand | None = None, n_samples: int = 120,
+    avoid_palm: bool = True,
+) -> tuple[float, float, float]:
+    """Largest I_a, I_b and L_gap [mm] of the ideal envelopes over :func:`calibration_poses`.
+
+    Args:
+        shape: Section shape.
+        h_object_mm: Object height [mm].
+        hand: The hand (default: the thesis hand).
+        n_samples: Angle samples per joint of :func:`close_fingers`.
+        avoid_palm: Feasible envelopes (True) or the palm-blind closing (False).
+    """
+    from transfer.column import section_from_height
+    from transfer.success import HandPosture, success_indices
+
+    hand = Hand.thesis() if hand is None else hand
+    column = Column.from_mu(section_from_height(shape, h_object_mm), 0.7)
+    i_a = i_b = gap = 0.0
+    for pose in calibration_poses(column.section):
+        q = close_fingers(column, hand, pose, n_samples=n_samples, avoid_palm=avoid_palm)
+        si = success_indices(HandPosture(q, 0.0), pose, column, hand)
+        i_a, i_b, gap = max(i_a, si.I_a), max(i_b, si.I_b), max(gap, si.L_gap_mm)
+    return i_a, i_b, gap
+
+
+def ideal_envelope_table(
+    shapes: tuple[str, ...], heights_mm: tuple[float, ...], /, *, hand: Hand | None = None
+) -> dict[str, tuple[tuple[float, float, float], ...]]:
+    """Rows (H [mm], I_a, I_b) of :data:`IDEAL_ENVELOPE_TABLE`, values rounded to 0.001."""
+    out = {}
+    for shape in shapes:
+        rows = []
+        for h in heights_mm:
+            i_a, i_b, _ = ideal_envelope_extremes(shape, h, hand=hand)
+            rows.append((float(h), round(i_a, 3), round(i_b, 3)))
+        out[shape] = tuple(rows)
+    return out
