@@ -195,11 +195,21 @@ def close_proximal_first(
     Stage ``j`` (j = 1 .. n_joints): joints ``1..j`` of every finger are under constant torque
     (joint ``j``'s torque ramped over ``ramp_s`` from what its servo was giving), the joints
     beyond ``j`` are position-held at their angles when the stage starts; the stage ends when the
-    encoders settle (at most ``settle_max_s``). So the proximal link closes onto the object first,
-    then the middle link, then the distal one, as an ideal envelope is built
-    (:func:`transfer.success.envelop_posture`). Under a single step of all torques the unloaded
-    distal joint, with the least inertia, curls in first and pushes the object away from the
-    palm before the proximal links arrive. At the end every joint is under ``tau_Nm``.
+    encoders settle (at most ``settle_max_s``). With the fingers open round the object the
+    proximal link then closes onto it first, then the middle link, then the distal one, as an
+    ideal envelope is built (:func:`transfer.success.envelop_posture`). Under a single step of
+    all torques the unloaded distal joint, with the least inertia, curls in first and pushes the
+    object away from the palm before the proximal links arrive. At the end every joint is under
+    ``tau_Nm``.
+
+    Measured after :func:`robot.strategies.dither.carry_to_palm` (12-16 mm objects): the fingers
+    are then folded into a claw (joint 1 at 20-40 deg, joint 2 at 135-145 deg, the distal links
+    under the object), so stage 1 turns the rigid finger about joint 1 and only presses the tips
+    up against the object (link 1 does not approach it); at stage 2 joint 2's torque cannot hold
+    joint 1's through the tip contact (about 10 mm from joint 1, 47 mm from joint 2), the finger
+    snaps open at joint 2 and link 1 swings onto the object's side. Under constant torque the tip
+    contacts then creep (soft friction), faster than the settle tolerance of 0.11 deg per 0.2 s,
+    so most stages end at ``settle_max_s`` rather than settled (the returned flags).
 
     Args:
         driver: The hand.
