@@ -35,6 +35,7 @@ import numpy as np
 from robot.exceptions import InvalidCommand
 from robot.mujoco_hand import MujocoHand
 from transfer.column import Column
+from transfer.envelope import required_contact_links
 from transfer.exceptions import TransferError
 from transfer.geometry import segment_section_distance
 from transfer.hand import Hand
@@ -139,7 +140,7 @@ def envelope_verdict(
     /,
     *,
     thresholds: tuple[float, float] | None = None,
-    min_links_in_contact: int = 2,
+    min_links_in_contact: int | None = None,
     contact_tol_mm: float = 1.5,
 ) -> EnvelopeVerdict:
     """Whether the hand in ``posture`` envelops the object at ``pose`` (pure geometry).
@@ -155,10 +156,14 @@ def envelope_verdict(
         hand: The hand.
         thresholds: (I_ae, I_be); default :func:`transfer.success.default_thresholds` of the
             column's shape and height (small objects: the palm keeps the distal links off them).
-        min_links_in_contact: Links of every finger that must touch the object [-].
+        min_links_in_contact: Links of every finger that must touch the object [-]; default
+            :func:`transfer.envelope.required_contact_links` of the column's shape and height
+            (two, fewer only where even the reachable ideal envelope touches with fewer).
         contact_tol_mm: Largest link-object surface gap counted as contact [mm] (soft contacts,
             encoder resolution).
     """
+    if min_links_in_contact is None:
+        min_links_in_contact = required_contact_links(column.shape, column.h_object_mm)
     if not (isinstance(min_links_in_contact, int) and min_links_in_contact >= 0):
         raise InvalidCommand(
             f"`min_links_in_contact` must be an integer >= 0, got {min_links_in_contact!r}"

@@ -78,26 +78,7 @@ CALIBRATION_ROTATIONS_DEG: dict[str, tuple[float, ...]] = {
 #: How far the object's top is below the palm in the calibration pose set [H_object].
 CALIBRATION_DROPS: tuple[float, ...] = (0.0, 0.1, 0.2, 0.3)
 
-#: Largest feasible ideal (I_a, I_b) per shape and size: rows (H_object [mm], I_a, I_b) over
-#: :func:`calibration_poses` on the thesis hand (``Hand.thesis()``, ``n_samples=120``), values
-#: rounded to 0.001. Regenerate with :func:`ideal_envelope_table`;
-#: tests/robot/test_success_judgement.py recomputes some rows.
-IDEAL_ENVELOPE_TABLE: dict[str, tuple[tuple[float, float, float], ...]] = {
-    "circle": (
-        (6.0, 1.309, 1.600), (8.0, 0.916, 1.600), (10.0, 0.755, 1.600), (12.0, 0.656, 1.600),
-        (14.0, 0.508, 1.600), (16.0, 0.380, 1.600), (18.0, 0.226, 1.600), (20.0, 0.098, 1.600),
-        (22.0, 0.040, 1.600), (24.0, 0.000, 1.600), (28.0, 0.000, 1.600), (32.0, 0.000, 1.600),
-    ),
-    "hexagon": (
-        (6.0, 1.485, 1.755), (8.0, 1.129, 1.755), (10.0, 0.971, 1.755), (12.0, 0.834, 1.755),
-        (14.0, 0.655, 1.755), (16.0, 0.470, 1.755), (18.0, 0.297, 1.755), (20.0, 0.235, 1.755),
-        (22.0, 0.201, 1.755), (24.0, 0.201, 1.755), (28.0, 0.213, 1.755), (32.0, 0.219, 1.755),
-    ),
-    # Not yet computed (the polygon searches are slow): the per-shape values apply.
-    "rectangle": (),
-    "triangle": (),
-}
-IDEAL_ENVELOPE_TABLE["square"] = IDEAL_ENVELOPE_TABLE["rectangle"]
+from transfer.envelope_tables import IDEAL_CONTACT_LINKS, IDEAL_ENVELOPE_TABLE  # noqa: E402
 
 
 def _ceil_to(x: float, step: float) -> float:
@@ -135,6 +116,47 @@ def default_thresholds(shape: str, /, h_object_mm: float | None = None) -> tuple
     i_a = float(np.interp(h, hs, ia))
     i_b = float(np.interp(h, hs, ib))
     return (max(i_ae, _ceil_to(i_a + I_A_TOLERANCE, 0.05)), max(i_be, _ceil_to(i_b, 0.05)))
+
+
+def required_contact_links(shape: str, /, h_object_mm: float | None = None, *, cap: int = 2) -> int:
+    """Links every finger must touch the object with for an envelope (part 3 of the judgement).
+
+    ``cap`` (two: a finger touching with its distal link only is a scoop, not an envelope),
+    lowered where even the reachable ideal envelope touches with fewer
+    (:data:`IDEAL_CONTACT_LINKS`); taken non-decreasing in the height (the smallest count at this
+    height or above), so a larger object is never judged more leniently than a smaller one.
+    Shapes without a table, or no height, get ``cap``.
+    """
+    rows = IDEAL_CONTACT_LINKS.get(shape, ())
+    if h_object_mm is None or not rows:
+        return cap
+    h = float(h_object_mm)
+    if not (math.isfinite(h) and h > 0):
+        raise InvalidParameter(f"`h_object_mm` must be a positive height [mm], got {h_object_mm!r}")
+    at_or_above = [n for hr, n in rows if hr >= h - 1e-9] or [rows[-1][1]]
+    below = [n for hr, n in rows if hr <= h + 1e-9]
+    # between two rows the smaller count of the pair applies (the table is coarse)
+    nearest_below = below[-1] if below else at_or_above[0]
+    return int(min(cap, min(at_or_above), nearest_below))
+
+
+def ideal_contact_links(
+    shape: str, h_object_mm: float, /, *, hand: Hand | None = None, contact_tol_mm: float = 1.5
+) -> int:
+    """Links of the least-touching finger of the reachable ideal envelope at the centred,
+    unrotated, top-at-the-palm pose (a row of :data:`IDEAL_CONTACT_LINKS`)."""
+    from transfer.column import section_from_height
+    from transfer.success import HandPosture, finger_points
+
+    hand = Hand.thesis() if hand is None else hand
+    column = Column.from_mu(section_from_height(shape, h_object_mm), 0.7)
+    pose = top_at_palm_pose(column.section, 0.0)
+    post = HandPosture(close_fingers(column, hand, pose, n_samples=120), 0.0)
+    counts = []
+    for pts in finger_points(hand, post):
+        d = segment_section_distance(pts[:-1], pts[1:], column.section, pose) - hand.r_tip_mm
+        counts.append(int(np.count_nonzero(d <= contact_tol_mm)))
+    return min(counts)
 
 
 # --------------------------------------------------------------------------- palm

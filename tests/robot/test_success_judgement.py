@@ -10,10 +10,13 @@ from robot.success import envelope_verdict
 from transfer.column import Column, section_from_height
 from transfer.envelope import (
     I_A_TOLERANCE,
+    IDEAL_CONTACT_LINKS,
     IDEAL_ENVELOPE_TABLE,
     JOINT_LIMIT_DEG,
     PALM_THICKNESS_MM,
+    ideal_contact_links,
     ideal_envelope_extremes,
+    required_contact_links,
 )
 from transfer.geometry import ObjectPose
 from transfer.hand import Hand
@@ -97,7 +100,7 @@ def test_ideal_envelopes_pass_with_the_shape_thresholds(shape, h_mm, theta_deg, 
 @pytest.mark.parametrize(
     ("shape", "h_mm"),
     [("circle", 8.0), ("circle", 16.0), ("circle", 32.0), ("hexagon", 32.0),
-     pytest.param("hexagon", 10.0, marks=pytest.mark.slow)],
+     ("rectangle", 20.0), pytest.param("hexagon", 10.0, marks=pytest.mark.slow)],
 )
 def test_table_recomputes(shape, h_mm):
     """The committed table is what closing the hand over the calibration poses gives."""
@@ -114,6 +117,26 @@ def test_table_recomputes(shape, h_mm):
     assert got_be == pytest.approx(max(base_be, want_be))
     if h_mm >= 32.0:  # large objects never meet the palm: today's per-shape values
         assert (got_ae, got_be) == (base_ae, base_be)
+
+
+@pytest.mark.parametrize(("shape", "h_mm"), [("circle", 12.0), ("circle", 24.0),
+                                            ("rectangle", 20.0), ("hexagon", 32.0)])
+def test_contact_link_table_recomputes(shape, h_mm):
+    rows = dict(IDEAL_CONTACT_LINKS[shape])
+    assert rows[h_mm] == ideal_contact_links(shape, h_mm, hand=HAND)
+
+
+def test_required_contact_links_never_exceed_the_ideal_and_grow_with_size():
+    for shape, rows in IDEAL_CONTACT_LINKS.items():
+        heights = [h for h, _ in rows] + [7.0, 17.0, 40.0]
+        need = {h: required_contact_links(shape, h) for h in sorted(heights)}
+        for h, n in rows:
+            assert 1 <= need[h] <= min(2, n)  # never more than the ideal touches with
+        values = [need[h] for h in sorted(need)]
+        assert values == sorted(values)  # a larger object is never judged more leniently
+    assert required_contact_links("circle", 32.0) == 2  # the scoop rule for large objects
+    assert required_contact_links("circle", 12.0) == 1  # the ideal 12 mm envelope: one link
+    assert required_contact_links("polygon5", 12.0) == 2 and required_contact_links("circle") == 2
 
 
 def test_limits_match_the_simulated_hand():
