@@ -37,7 +37,7 @@ from robot.strategies.base import (
     wait_settled,
     wait_until,
 )
-from robot.strategies.regrasping import (
+from robot.strategies.tips import (
     insert_along_table,
     move_hand_to,
     move_tips,

@@ -19,10 +19,11 @@ from robot.strategies.approach import ApproachParams
 from robot.strategies.base import Strategy, check_positive, normalised_torques_Nm
 from robot.strategies.direct import DirectGrasp
 from robot.strategies.dither import DitheredDam, PalmCarry, SpcmRamp
+from robot.strategies.finish import ReleaseCheck, check_tau_norm
 from robot.strategies.flow_executor import ExecutionResult, ExecutorOptions, Judge, run_attempt
 from robot.strategies.initial_adjustment import AdjustmentMotion, InitialAdjustmentGrasp
 from robot.strategies.regrasping import RegraspingGrasp, RegraspParams
-from robot.strategies.sliding import ReleaseCheck, SlidingGrasp, check_tau_norm
+from robot.strategies.sliding import SlidingGrasp
 from transfer.ggs import DitherParams, GGSPlan
 
 KIT_STRATEGIES: tuple[str, ...] = (

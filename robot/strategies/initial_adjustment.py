@@ -37,11 +37,12 @@ from robot.exceptions import InvalidCommand
 from robot.strategies.approach import ApproachOutcome, ApproachParams, approach
 from robot.strategies.base import PhaseLog, Strategy, check_positive, hold_position
 from robot.strategies.dither import PalmCarry, SpcmRamp, dam_after_contact
+from robot.strategies.finish import ReleaseCheck, check_tau_norm
 from robot.strategies.planar import ik_tip_fixed_distal
-from robot.strategies.regrasping import (
+from robot.strategies.regrasping import finish_with_torque
+from robot.strategies.tips import (
     a_of_x,
     fingers_on_side,
-    finish_with_torque,
     insert_along_table,
     move_hand_to,
     move_tips,
@@ -49,7 +50,6 @@ from robot.strategies.regrasping import (
     tip_ad,
     tip_x_mm,
 )
-from robot.strategies.sliding import ReleaseCheck, check_tau_norm
 from transfer.ggs import DitherParams
 
 CONTINUATIONS: tuple[str, ...] = ("sliding", "dam", "direct", "regrasping")

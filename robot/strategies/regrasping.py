@@ -49,24 +49,18 @@ from robot.strategies.base import (
     apply_torques,
     check_positive,
     hold_position,
-    lower_table,
     normalised_torques_Nm,
     wait_settled,
 )
 from robot.strategies.dither import PalmCarry, carry_to_palm
-from robot.strategies.sliding import ReleaseCheck, check_tau_norm
-
-# Re-exported: the initial adjustment motion and the flow executor import these from here.
-from robot.strategies.tips import (  # noqa: F401
+from robot.strategies.finish import ReleaseCheck, check_tau_norm, table_down
+from robot.strategies.tips import (
     HeldObject,
-    a_of_x,
     drive_tips,
     fingers_on_side,
-    insert_along_table,
     move_hand_to,
     move_tips,
     swing_round,
-    table_depth_mm,
     tip_ad,
     tip_on_arc,
     tip_x_mm,
@@ -314,6 +308,4 @@ def finish_with_torque(
         apply_torques(driver, tau)
         log.notes["grasp_settled"] = wait_settled(driver, max_s=grasp_max_s)
         log.notes["palm_contact_after_grasp"] = driver.palm_contact()
-    with log.phase(driver, "table_down"):
-        lower_table(driver, drop_mm=release.drop_mm, speed_mm_per_s=release.speed_mm_per_s,
-                    hold_s=release.hold_s)
+    table_down(driver, log, release)

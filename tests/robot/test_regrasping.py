@@ -7,7 +7,8 @@ from robot.mujoco_hand import MujocoHand
 from robot.simulate import run_strategy
 from robot.strategies.approach import ApproachParams
 from robot.strategies.base import PhaseLog
-from robot.strategies.regrasping import RegraspingGrasp, RegraspParams, move_tips, tip_ad
+from robot.strategies.regrasping import RegraspingGrasp, RegraspParams
+from robot.strategies.tips import move_tips, tip_ad
 from transfer import Column, Hand, section_from_height
 
 HAND = Hand()
