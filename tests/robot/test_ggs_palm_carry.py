@@ -12,8 +12,8 @@ from robot.simulate import SimOptions, simulate
 from robot.strategies.approach import ApproachParams
 from robot.strategies.base import PhaseLog
 from robot.strategies.dither import DitheredDam, PalmCarry, SpcmRamp, dam_after_contact
+from robot.strategies.finish import ReleaseCheck
 from robot.strategies.ggs_executor import StrategyKit
-from robot.strategies.sliding import ReleaseCheck
 from robot.sweeps.objects import SURFACE_MU, cell_strategy
 from transfer.column import Column, section_from_height
 from transfer.hand import Hand
