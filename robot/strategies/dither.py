@@ -51,8 +51,8 @@ from robot.strategies.base import (
     wait_settled,
     wait_until,
 )
+from robot.strategies.finish import ReleaseCheck, check_tau_norm
 from robot.strategies.planar import ik_tip_fixed_distal, tip_position_ad
-from robot.strategies.sliding import ReleaseCheck, check_tau_norm
 from transfer.ggs import DitherParams
 
 
