@@ -157,13 +157,15 @@ def envelope_verdict(
         thresholds: (I_ae, I_be); default :func:`transfer.success.default_thresholds` of the
             column's shape and height (small objects: the palm keeps the distal links off them).
         min_links_in_contact: Links of every finger that must touch the object [-]; default
-            :func:`transfer.envelope.required_contact_links` of the column's shape and height
-            (two, fewer only where even the reachable ideal envelope touches with fewer).
+            :func:`transfer.envelope.required_contact_links` of the column's shape, height and
+            the object's rotation (two, fewer only where even the reachable ideal envelope
+            touches with fewer).
         contact_tol_mm: Largest link-object surface gap counted as contact [mm] (soft contacts,
             encoder resolution).
     """
     if min_links_in_contact is None:
-        min_links_in_contact = required_contact_links(column.shape, column.h_object_mm)
+        min_links_in_contact = required_contact_links(column.shape, column.h_object_mm,
+                                                      theta_deg=pose.theta_deg)
     if not (isinstance(min_links_in_contact, int) and min_links_in_contact >= 0):
         raise InvalidCommand(
             f"`min_links_in_contact` must be an integer >= 0, got {min_links_in_contact!r}"

@@ -78,7 +78,11 @@ CALIBRATION_ROTATIONS_DEG: dict[str, tuple[float, ...]] = {
 #: How far the object's top is below the palm in the calibration pose set [H_object].
 CALIBRATION_DROPS: tuple[float, ...] = (0.0, 0.1, 0.2, 0.3)
 
-from transfer.envelope_tables import IDEAL_CONTACT_LINKS, IDEAL_ENVELOPE_TABLE  # noqa: E402
+from transfer.envelope_tables import (  # noqa: E402
+    IDEAL_CONTACT_LINKS,
+    IDEAL_CONTACT_LINKS_ROTATED,
+    IDEAL_ENVELOPE_TABLE,
+)
 
 
 def _ceil_to(x: float, step: float) -> float:
@@ -118,14 +122,33 @@ def default_thresholds(shape: str, /, h_object_mm: float | None = None) -> tuple
     return (max(i_ae, _ceil_to(i_a + I_A_TOLERANCE, 0.05)), max(i_be, _ceil_to(i_b, 0.05)))
 
 
-def required_contact_links(shape: str, /, h_object_mm: float | None = None, *, cap: int = 2) -> int:
+#: Rotation period of a section [deg]: poses ``theta`` and ``theta + period`` (and ``-theta``, by
+#: the sections' mirror symmetry) are the same object.
+SYMMETRY_PERIOD_DEG: dict[str, float] = {"hexagon": 60.0, "rectangle": 90.0, "square": 90.0,
+                                         "triangle": 120.0}
+
+
+def _monotone_count(rows: tuple[tuple[float, int], ...], h: float) -> int:
+    """The smallest count at this height or above, and of the nearest row below (coarse table)."""
+    at_or_above = [n for hr, n in rows if hr >= h - 1e-9] or [rows[-1][1]]
+    below = [n for hr, n in rows if hr <= h + 1e-9]
+    return min(min(at_or_above), below[-1] if below else at_or_above[0])
+
+
+def required_contact_links(
+    shape: str, /, h_object_mm: float | None = None, *, theta_deg: float | None = None,
+    cap: int = 2,
+) -> int:
     """Links every finger must touch the object with for an envelope (part 3 of the judgement).
 
     ``cap`` (two: a finger touching with its distal link only is a scoop, not an envelope),
-    lowered where even the reachable ideal envelope touches with fewer
-    (:data:`IDEAL_CONTACT_LINKS`); taken non-decreasing in the height (the smallest count at this
-    height or above), so a larger object is never judged more leniently than a smaller one.
-    Shapes without a table, or no height, get ``cap``.
+    lowered where even the reachable ideal envelope touches with fewer: at the unrotated pose
+    (:data:`IDEAL_CONTACT_LINKS`) and, when the object's rotation ``theta_deg`` is given and the
+    table has it, at the nearest calibration rotation (:data:`IDEAL_CONTACT_LINKS_ROTATED`: a
+    triangle held with a face on the palm leaves the proximal links off its slanted faces). Taken
+    non-decreasing in the height, so a larger object is never judged more leniently than a
+    smaller one, and at least one (a finger must touch what it holds). Shapes without a table, or
+    no height, get ``cap``.
     """
     rows = IDEAL_CONTACT_LINKS.get(shape, ())
     if h_object_mm is None or not rows:
@@ -133,11 +156,17 @@ def required_contact_links(shape: str, /, h_object_mm: float | None = None, *, c
     h = float(h_object_mm)
     if not (math.isfinite(h) and h > 0):
         raise InvalidParameter(f"`h_object_mm` must be a positive height [mm], got {h_object_mm!r}")
-    at_or_above = [n for hr, n in rows if hr >= h - 1e-9] or [rows[-1][1]]
-    below = [n for hr, n in rows if hr <= h + 1e-9]
-    # between two rows the smaller count of the pair applies (the table is coarse)
-    nearest_below = below[-1] if below else at_or_above[0]
-    return int(min(cap, min(at_or_above), nearest_below))
+    need = min(cap, _monotone_count(rows, h))
+    rotated = IDEAL_CONTACT_LINKS_ROTATED.get(shape, ())
+    if theta_deg is not None and math.isfinite(theta_deg) and rotated and h >= rotated[0][0] - 1e-9:
+        period = SYMMETRY_PERIOD_DEG[shape]
+        t = float(theta_deg) % period
+        t = min(t, period - t)
+        rots = [r for r, _ in rotated[0][1]]
+        r_near = min(rots, key=lambda r: abs(r - t))
+        per_rot = tuple((hr, dict(counts)[r_near]) for hr, counts in rotated)
+        need = min(need, _monotone_count(per_rot, h))
+    return int(max(1, need))
 
 
 def ideal_contact_links(

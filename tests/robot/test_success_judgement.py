@@ -6,17 +6,20 @@ import pytest
 
 from robot.exceptions import InvalidCommand
 from robot.model import ModelOptions
-from robot.success import envelope_verdict
+from robot.success import envelope_verdict, link_gaps_mm
 from transfer.column import Column, section_from_height
 from transfer.envelope import (
     I_A_TOLERANCE,
     IDEAL_CONTACT_LINKS,
+    IDEAL_CONTACT_LINKS_ROTATED,
     IDEAL_ENVELOPE_TABLE,
     JOINT_LIMIT_DEG,
     PALM_THICKNESS_MM,
+    close_fingers,
     ideal_contact_links,
     ideal_envelope_extremes,
     required_contact_links,
+    top_at_palm_pose,
 )
 from transfer.geometry import ObjectPose
 from transfer.hand import Hand
@@ -137,6 +140,34 @@ def test_required_contact_links_never_exceed_the_ideal_and_grow_with_size():
     assert required_contact_links("circle", 32.0) == 2  # the scoop rule for large objects
     assert required_contact_links("circle", 12.0) == 1  # the ideal 12 mm envelope: one link
     assert required_contact_links("polygon5", 12.0) == 2 and required_contact_links("circle") == 2
+
+
+@pytest.mark.parametrize(("shape", "h_mm"), [("triangle", 32.0), ("rectangle", 24.0),
+                                            ("hexagon", 28.0)])
+def test_rotated_contact_link_table_recomputes(shape, h_mm):
+    rows = dict(IDEAL_CONTACT_LINKS_ROTATED[shape])
+    col = Column.from_mu(section_from_height(shape, h_mm), 0.7)
+    for rot, n in rows[h_mm]:
+        pose = top_at_palm_pose(col.section, rot)
+        post = HandPosture(close_fingers(col, HAND, pose, n_samples=120), 0.0)
+        gaps = link_gaps_mm(post, pose, col, HAND)
+        assert n == min(sum(g <= 1.5 for g in fg) for fg in gaps), (shape, h_mm, rot)
+
+
+def test_required_links_follow_the_objects_rotation():
+    # a 24 mm triangle with a face towards the palm (60 deg): the proximal links stand off the
+    # slanted faces even in the reachable ideal envelope, which touches with one link
+    assert required_contact_links("triangle", 24.0) == 2
+    assert required_contact_links("triangle", 24.0, theta_deg=60.0) == 1
+    assert required_contact_links("triangle", 24.0, theta_deg=-60.0) == 1  # mirror image
+    assert required_contact_links("triangle", 24.0, theta_deg=180.0) == 1  # 180 = 60 + 120
+    assert required_contact_links("triangle", 24.0, theta_deg=5.0) == 2
+    assert required_contact_links("triangle", 32.0, theta_deg=60.0) == 2
+    assert required_contact_links("circle", 24.0, theta_deg=60.0) == 2
+    for shape, rows in IDEAL_CONTACT_LINKS_ROTATED.items():
+        for rot, _ in rows[0][1]:
+            need = [required_contact_links(shape, h, theta_deg=rot) for h, _ in rows]
+            assert need == sorted(need) and min(need) >= 1, (shape, rot)
 
 
 def test_limits_match_the_simulated_hand():
