@@ -166,5 +166,37 @@ class Hand:
 
     @classmethod
     def thesis(cls) -> Hand:
-        """The dissertation's three-fingered hand (the default)."""
+        """The dissertation's three-fingered hand (the default): the Ch. 4 simulation model
+        (Sec. 4.4, Fig. 4.6: links 40/25/25 mm, D_tip = 10 mm), also used for Ch. 5."""
         return cls()
+
+    @classmethod
+    def thesis_ch2(cls) -> Hand:
+        """The Ch. 2 experimental hand (Sec. 2.3.2, Fig. 2.10) of the torque maps, Fig. 2.15-2.17.
+
+        Sec. 2.3.2 gives its links (40/25/25 mm) but not its fingertip. The diameter follows from
+        the chapter's own guide-line map (Sec. 2.3.3): friction is "small" when alpha < theta_btm,
+        and Fig. 2.15 (mu = 0.7, alpha = 35.0 deg) is the small-friction sliding grasp of a 32 mm
+        cylinder while Fig. 2.16 (mu = 1.3, alpha = 52.4 deg) is not. With the fingertip on the
+        table, sin(theta_btm) = (R - r) / (R + r), so 35.0 < theta_btm <= 52.4 deg needs
+        3.7 mm <= D_tip < 8.7 mm; the 10 mm tip of the Ch. 4 model gives 31.6 deg, i.e. "large
+        friction" at mu = 0.7. D_tip = 6 mm (theta_btm = 43.2 deg) sits midway between the two
+        friction angles (43.7 deg). Everything else is :meth:`thesis`.
+        """
+        return cls(d_tip_mm=6.0, name="thesis-ch2")
+
+    @classmethod
+    def preset(cls, name: str, /) -> Hand:
+        """The hand called ``name`` (:data:`HAND_PRESETS`).
+
+        Raises:
+            InvalidHand: unknown name.
+        """
+        if name == "thesis":
+            return cls.thesis()
+        if name == "thesis-ch2":
+            return cls.thesis_ch2()
+        raise InvalidHand(f"unknown hand {name!r}; valid: {', '.join(HAND_PRESETS)}")
+
+
+HAND_PRESETS: tuple[str, ...] = ("thesis", "thesis-ch2")

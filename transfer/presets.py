@@ -172,3 +172,25 @@ def hand_to_toml(hand: Hand, /) -> str:
     for f in d["fingers"]:
         lines += ["", "[[fingers]]"] + [f"{k} = {_toml_value(v)}" for k, v in f.items()]
     return "\n".join(lines) + "\n"
+
+
+def hand_from_arg(value: str | Path | None, /, *, default: str = "thesis") -> Hand:
+    """The hand a ``--hand`` option names: a preset name (:data:`transfer.hand.HAND_PRESETS`:
+    ``thesis``, ``thesis-ch2``) or a preset TOML file; ``None``: the ``default`` preset.
+
+    Raises:
+        InvalidHand: neither a preset name nor a readable, valid preset file.
+    """
+    from transfer.hand import HAND_PRESETS
+
+    if value is None:
+        return Hand.preset(default)
+    if str(value) in HAND_PRESETS:
+        return Hand.preset(str(value))
+    path = Path(value)
+    if path.suffix or len(path.parts) > 1 or path.exists():
+        return load_hand(path)
+    raise InvalidHand(
+        f"unknown hand {str(value)!r}: neither a preset ({', '.join(HAND_PRESETS)}) nor a "
+        "hand preset .toml file"
+    )

@@ -26,8 +26,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=int, default=1, help="worker processes (1)")
     parser.add_argument("--max-trials-per-class", type=int, default=None, metavar="K",
                         help="at most K trials per object class (default: all)")
-    parser.add_argument("--hand", type=Path, default=None,
-                        help="hand preset TOML (default: the dissertation's hand)")
+    parser.add_argument("--hand", default=None, metavar="NAME|TOML",
+                        help="hand: preset (thesis, thesis-ch2) or preset TOML (default: thesis)")
     parser.add_argument("--max-sim-s", type=float, default=30.0,
                         help="simulated-time limit per run [s] (30)")
     parser.add_argument("--strategy", type=Path, default=None,
@@ -71,12 +71,11 @@ def format_summary(summary: pd.DataFrame, /) -> str:
 def run(args: argparse.Namespace) -> int:
     from scalegrasp.compare import CompareOptions, compare
     from scalegrasp.errors import ScalegraspError
-    from transfer import Hand
-    from transfer.presets import load_hand
+    from transfer.presets import hand_from_arg
 
     if isinstance(args.workers, bool) or args.workers < 1:
         raise ScalegraspError(f"--workers must be an integer >= 1, got {args.workers!r}")
-    hand = Hand.thesis() if args.hand is None else load_hand(args.hand)
+    hand = hand_from_arg(args.hand)
     observed = None
     if args.strategy is not None:
         from scalegrasp.derive import read_strategy

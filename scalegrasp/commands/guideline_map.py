@@ -12,8 +12,8 @@ HELP = "draw the guide-line map (Fig. 2.11) for a hand; optional CSV of its regi
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, type=Path, help="output figure (.png, .pdf, .svg)")
-    parser.add_argument("--hand", type=Path, default=None,
-                        help="hand preset TOML (default: the dissertation's hand)")
+    parser.add_argument("--hand", default=None, metavar="NAME|TOML",
+                        help="hand: preset (thesis, thesis-ch2) or preset TOML (default: thesis)")
     parser.add_argument("--csv", type=Path, default=None, help="also write the regions as CSV")
     parser.add_argument("--d-max", type=float, default=3.0,
                         help="right end of the d_robot axis (default 3.0)")
@@ -24,16 +24,15 @@ def run(args: argparse.Namespace) -> int:
 
     from scalegrasp.errors import ScalegraspError
     from scalegrasp.io import write_csv, write_with
-    from transfer import Hand
     from transfer.guideline import map_regions
     from transfer.plots import plot_guideline_map
-    from transfer.presets import load_hand
+    from transfer.presets import hand_from_arg
 
     if not args.d_max > 1.0:
         raise ScalegraspError(f"--d-max must be > 1.0, got {args.d_max}")
     if args.out.suffix.lower() not in (".png", ".pdf", ".svg"):
         raise ScalegraspError(f"--out must end in .png, .pdf or .svg, got {args.out}")
-    hand = Hand.thesis() if args.hand is None else load_hand(args.hand)
+    hand = hand_from_arg(args.hand)
     write_with(args.out, lambda tmp: plot_guideline_map(hand, tmp, d_max=args.d_max))
     if args.csv is not None:
         write_csv(args.csv, pd.DataFrame(map_regions(hand, d_max=args.d_max)))

@@ -21,6 +21,16 @@ def add_object_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--length-mm", type=float, default=100.0, help="object length [mm] (100)")
 
 
+def add_hand_argument(parser: argparse.ArgumentParser, /, *, default: str = "thesis") -> None:
+    """``--hand``: a preset name or a hand preset TOML file
+    (:func:`transfer.presets.hand_from_arg`)."""
+    parser.add_argument(
+        "--hand", default=None, metavar="NAME|TOML",
+        help=f"hand: preset `thesis` (Ch. 4/5 model, D_tip 10 mm), `thesis-ch2` (Ch. 2 hand, "
+        f"D_tip 6 mm, see docs/robot-reproduction.md) or a hand preset .toml ({default})",
+    )
+
+
 def make_column(args: argparse.Namespace):  # noqa: ANN201 - transfer.Column (heavy import)
     from transfer.column import Column, section_from_height
 
@@ -33,6 +43,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     sub.required = True
     exp = sub.add_parser("export", help="write the scene MJCF", description="write the scene MJCF")
     add_object_arguments(exp)
+    add_hand_argument(exp)
     exp.add_argument("--timestep-s", type=float, default=0.001, help="integration step [s]")
     exp.add_argument("--out", required=True, help="output .xml file")
 
@@ -40,10 +51,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from robot.model import ModelOptions, build_mjcf
     from scalegrasp.io import write_text
-    from transfer.hand import Hand
+    from transfer.presets import hand_from_arg
 
     column = make_column(args)
     write_text(
-        args.out, build_mjcf(Hand.thesis(), column, ModelOptions(timestep_s=args.timestep_s))
+        args.out, build_mjcf(hand_from_arg(args.hand), column,
+                             ModelOptions(timestep_s=args.timestep_s))
     )
     return 0

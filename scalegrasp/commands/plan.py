@@ -18,8 +18,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="friction coefficient finger-object mu = tan(alpha) (> 0)")
     parser.add_argument("--mass-kg", type=float, default=0.04, help="object mass [kg] (0.04)")
     parser.add_argument("--length-mm", type=float, default=100.0, help="object length [mm] (100)")
-    parser.add_argument("--hand", type=Path, default=None,
-                        help="hand preset TOML (default: the dissertation's hand)")
+    parser.add_argument("--hand", default=None, metavar="NAME|TOML",
+                        help="hand: preset (thesis, thesis-ch2) or preset TOML (default: thesis)")
     parser.add_argument("--margin", type=float, default=0.1,
                         help="SPCM margin inside the lift region, fraction of the map (0.1)")
     parser.add_argument("--strategy", type=Path, default=None,
@@ -33,17 +33,16 @@ def run(args: argparse.Namespace) -> int:
     import logging
 
     from scalegrasp.io import write_text
-    from transfer import Hand
     from transfer.column import Column, section_from_height
     from transfer.plan import make_plan
-    from transfer.presets import load_hand
+    from transfer.presets import hand_from_arg
 
     observed = None
     if args.strategy is not None:
         from scalegrasp.derive import read_strategy
 
         observed = read_strategy(args.strategy)
-    hand = Hand.thesis() if args.hand is None else load_hand(args.hand)
+    hand = hand_from_arg(args.hand)
     section = section_from_height(args.shape, args.h_object_mm)
     column = Column.from_mu(section, args.mu, mass_kg=args.mass_kg, length_mm=args.length_mm)
     plan = make_plan(column, hand, margin=args.margin, observed=observed)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from scalegrasp.commands.model import add_object_arguments, make_column
+from scalegrasp.commands.model import add_hand_argument, add_object_arguments, make_column
 
 NAME = "simulate"
 HELP = "run one grasp strategy on the MuJoCo hand (see --strategy) -> result JSON"
@@ -12,6 +12,7 @@ HELP = "run one grasp strategy on the MuJoCo hand (see --strategy) -> result JSO
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_object_arguments(parser)
+    add_hand_argument(parser)
     parser.add_argument("--strategy", required=True,
                         help="direct | sliding | rolling | dam | regrasping | regrasping_rolling")
     parser.add_argument(
@@ -52,8 +53,9 @@ def run(args: argparse.Namespace) -> int:
     from robot.simulate import SimOptions, simulate
     from robot.strategies.registry import make_strategy
     from scalegrasp.io import write_json
-    from transfer.hand import Hand
+    from transfer.presets import hand_from_arg
 
+    hand = hand_from_arg(args.hand)
     column = make_column(args)
     strategy = make_strategy(
         args.strategy,
@@ -67,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
         control_period_s=args.control_period_s,
         model=ModelOptions(timestep_s=args.timestep_s),
     )
-    result = simulate(Hand.thesis(), column, strategy, options=options, video_path=args.video)
+    result = simulate(hand, column, strategy, options=options, video_path=args.video)
     out = result.to_dict()
     out["object"] = {
         "shape": args.shape,
@@ -76,5 +78,6 @@ def run(args: argparse.Namespace) -> int:
         "mass_kg": args.mass_kg,
         "length_mm": args.length_mm,
     }
+    out["hand"] = {"name": hand.name, "d_tip_mm": hand.d_tip_mm}
     write_json(args.out, out)
     return 0

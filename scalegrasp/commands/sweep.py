@@ -16,6 +16,7 @@ from collections.abc import Callable
 from typing import Any
 
 from scalegrasp.cluster import add_scheduler_argument
+from scalegrasp.commands.model import add_hand_argument
 from scalegrasp.errors import ScalegraspError
 
 NAME = "sweep"
@@ -44,6 +45,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     tm.add_argument("--mass-kg", type=float, default=0.04, help="object mass [kg] (0.04)")
     tm.add_argument("--strategy", default="sliding", help="sliding | rolling")
     tm.add_argument("--grid", type=int, default=12, help="cells per axis (12)")
+    add_hand_argument(tm, default="thesis-ch2")
     tm.add_argument("--tau-max", type=float, default=6.0, help="largest normalised torque (6)")
     _common(tm)
     sp = sub.add_parser("spcm", help="DAM lift map over k_theta x delta_theta_p (Fig. 4.9)",
@@ -97,14 +99,17 @@ def _run(args: argparse.Namespace, map_fn: Callable[[Callable[[Any], Any], list]
     try:
         if args.sweep_kind == "torque-map":
             from robot.sweeps.torque_map import plot_torque_map, torque_map
+            from transfer.presets import hand_from_arg
 
+            hand = hand_from_arg(args.hand, default="thesis-ch2")
             frame = torque_map(
-                shape=args.shape, h_object_mm=args.h_object_mm, mu=args.mu, mass_kg=args.mass_kg,
+                hand=hand, shape=args.shape, h_object_mm=args.h_object_mm, mu=args.mu,
+                mass_kg=args.mass_kg,
                 strategy=args.strategy, grid=args.grid, tau_max=args.tau_max, map_fn=map_fn,
                 **_sim_kw(args),
             )
             title = (f"{args.strategy}, {args.shape} H = {args.h_object_mm:g} mm, "
-                     f"mu = {args.mu:g}")
+                     f"mu = {args.mu:g}, hand {hand.name} (D_tip {hand.d_tip_mm:g} mm)")
             write_csv(args.csv, frame)
             write_with(args.out, lambda p: plot_torque_map(frame, p, title=title))
         elif args.sweep_kind == "spcm":

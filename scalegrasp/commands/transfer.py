@@ -16,8 +16,9 @@ HELP = ("derive robot strategy parameters (guide-line boundaries, SPCM ramp, ini
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("results", type=Path, help="folder written by `scalegrasp analyze --out`")
-    parser.add_argument("--hand", type=Path, default=None,
-                        help="hand preset TOML (default: the dissertation's hand); gives the "
+    parser.add_argument("--hand", default=None, metavar="NAME|TOML",
+                        help="hand: preset (thesis, thesis-ch2) or preset TOML (default: thesis); "
+                        "gives the "
                         "robot-specific boundary pi D_tip / L_r")
     parser.add_argument("--regrasp-boundary", choices=("robot_tip", "observed"),
                         default="robot_tip",
@@ -32,14 +33,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from scalegrasp.derive import DeriveOptions, derive_strategy, summary_lines
     from scalegrasp.io import write_text
-    from transfer import Hand
-    from transfer.presets import load_hand
+    from transfer.presets import hand_from_arg
 
     if args.out.suffix.lower() != ".json":
         from scalegrasp.errors import ScalegraspError
 
         raise ScalegraspError(f"--out must end in .json, got {str(args.out)!r}")
-    hand = Hand.thesis() if args.hand is None else load_hand(args.hand)
+    hand = hand_from_arg(args.hand)
     options = DeriveOptions(min_per_side=args.min_trials, min_dam_trials=args.min_trials,
                             seed=args.seed, regrasp_boundary=args.regrasp_boundary)
     strategy = derive_strategy(args.results, hand, options=options)

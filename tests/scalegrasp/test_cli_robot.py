@@ -157,3 +157,15 @@ def test_simulate_runs_the_regrasping_grasp(tmp_path):
     phases = [p["phase"] for p in r["phases"]]
     assert phases[-5:] == ["release", "swing", "insert", "grasp", "table_down"]
     assert r["success"] is True and r["status"] == "ok"
+
+
+def test_model_export_takes_a_hand_preset(tmp_path, capsys):
+    """--hand thesis-ch2: the Ch. 2 hand's 6 mm fingertips and links (radius 3 mm) in the scene."""
+    out = tmp_path / "scene.xml"
+    base = ["model", "export", "--shape", "circle", "--h-object-mm", "32", "--mu", "0.7"]
+    assert main([*base, "--hand", "thesis-ch2", "--out", str(out)]) == 0
+    m = mujoco.MjModel.from_xml_path(str(out))
+    gid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "f0_l2")
+    assert m.geom_size[gid][0] == pytest.approx(0.003)
+    assert main([*base, "--hand", "thumb", "--out", str(tmp_path / "x.xml")]) == 2
+    assert "unknown hand 'thumb'" in capsys.readouterr().err

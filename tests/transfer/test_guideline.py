@@ -71,3 +71,28 @@ def test_map_regions_cover_both_panels():
     assert small[("circle", 0.0)] == "C1/D1" and large[("circle", 0.0)] == "C2/D1"
     assert small[("triangle", B)] == "B1/D2" and large[("hexagon", B)] == "B2/D1"
     assert small[("rectangle", 1.0)] == "A/D2"
+
+
+def test_ch2_hand_puts_fig_2_15_in_the_sliding_group_and_fig_2_16_in_the_rolling_group():
+    """Sec. 2.3.3-2.3.4: the 32 mm cylinder is a sliding-grasp object (B1, alpha < theta_btm) at
+    mu = 0.7 (Fig. 2.15) and a rolling-grasp object (B2) at mu = 1.3 (Fig. 2.16, 2.17). The Ch. 2
+    hand's fingertip (not given in the thesis) is chosen so that this holds; the Ch. 4 model's
+    10 mm tip makes both B2."""
+    import math
+
+    from transfer.column import Column, section_from_height
+    from transfer.geometry import theta_btm_deg
+    from transfer.guideline import guideline_group
+    from transfer.hand import Hand
+
+    sec = section_from_height("circle", 32.0)
+    ch2 = Hand.thesis_ch2()
+    theta = theta_btm_deg(sec, ch2.d_tip_mm)
+    assert math.degrees(math.atan(0.7)) < theta <= math.degrees(math.atan(1.3))
+    # midway between the two friction angles, within a degree
+    assert abs(theta - (math.degrees(math.atan(0.7)) + math.degrees(math.atan(1.3))) / 2) < 1.0
+    groups = {mu: guideline_group(Column.from_mu(sec, mu, mass_kg=0.04), ch2) for mu in (0.7, 1.3)}
+    assert (groups[0.7].label, groups[0.7].strategy) == ("B1/D1", "sliding")
+    assert (groups[1.3].label, groups[1.3].strategy) == ("B2/D1", "rolling")
+    g10 = guideline_group(Column.from_mu(sec, 0.7, mass_kg=0.04), Hand.thesis())
+    assert g10.strategy == "rolling"

@@ -54,3 +54,25 @@ def test_errors_name_file_and_key(tmp_path, edit, match):
 def test_missing_file():
     with pytest.raises(InvalidHand, match="cannot read hand preset"):
         load_hand("/nonexistent/hand.toml")
+
+
+def test_shipped_ch2_preset_equals_code_and_named_presets_resolve(tmp_path):
+    from transfer.presets import hand_from_arg
+
+    assert load_hand(str(files("scalegrasp.data") / "hands" / "thesis-ch2.toml")) == (
+        Hand.thesis_ch2())
+    assert hand_from_arg(None) == Hand.thesis()
+    assert hand_from_arg(None, default="thesis-ch2") == Hand.thesis_ch2()
+    assert hand_from_arg("thesis-ch2").d_tip_mm == 6.0
+    path = tmp_path / "h.toml"
+    path.write_text(hand_to_toml(Hand.thesis_ch2()))
+    assert hand_from_arg(str(path)) == Hand.thesis_ch2()
+    with pytest.raises(InvalidHand, match="unknown hand .no-such-hand.: neither a preset"):
+        hand_from_arg("no-such-hand")
+
+
+def test_hand_arg_names_a_missing_file():
+    from transfer.presets import hand_from_arg
+
+    with pytest.raises(InvalidHand, match="cannot read hand preset"):
+        hand_from_arg("/no/h.toml")
