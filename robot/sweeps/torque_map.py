@@ -2,8 +2,12 @@
 
 Cells: ``tau1_norm = tau_1 / (m_B g l_1)`` x ``tau2_norm = tau_2 / (m_B g l_2)`` with
 ``tau_3 / (m_B g l_3) = tau2_norm``, on the grid ``tau_max * (1..grid) / grid``; each cell runs the
-sliding-based (or rolling-based) grasp on the simulated thesis hand and reports the outcome class
+sliding-based (or rolling-based) grasp on the simulated hand and reports the outcome class
 of :mod:`robot.success` and the success indices I_a, I_b (eq. 2.2, 2.3).
+
+The default hand is the Ch. 2 experimental hand, :meth:`transfer.hand.Hand.thesis_ch2` (D_tip 6 mm,
+inferred from the chapter's guide-line map; the Ch. 4 model's 10 mm tip makes mu = 0.7 "large
+friction" for the 32 mm cylinder, and then no sliding grasp succeeds: docs/robot-reproduction.md).
 """
 
 from __future__ import annotations
@@ -19,7 +23,7 @@ from robot.sweeps.common import MapFn, check_grid, result_row, run_cells, scatte
 TORQUE_MAP_STRATEGIES: tuple[str, ...] = ("sliding", "rolling")
 COLUMNS: tuple[str, ...] = (
     "tau1_norm", "tau2_norm", "success", "outcome", "status", "I_a", "I_b", "L_gap_mm", "held",
-    "object_theta_deg", "sim_time_s",
+    "object_theta_deg", "sim_time_s", "hand",
 )
 
 
@@ -36,7 +40,7 @@ def run_torque_cell(task: dict[str, Any], /) -> dict[str, Any]:
     from robot.simulate import SimOptions, simulate
     from robot.strategies.registry import make_strategy
     from transfer.column import Column, section_from_height
-    from transfer.hand import Hand
+    from transfer.presets import hand_from_dict
 
     column = Column.from_mu(
         section_from_height(task["shape"], task["h_object_mm"]), task["mu"],
@@ -45,10 +49,10 @@ def run_torque_cell(task: dict[str, Any], /) -> dict[str, Any]:
     strategy = make_strategy(
         task["strategy"], column, tau_norm=(task["tau1_norm"], task["tau2_norm"])
     )
-    result = simulate(
-        Hand.thesis(), column, strategy, options=SimOptions(max_sim_s=task["max_sim_s"])
-    )
-    return {"tau1_norm": task["tau1_norm"], "tau2_norm": task["tau2_norm"], **result_row(result)}
+    hand = hand_from_dict(task["hand"], source="torque-map task")
+    result = simulate(hand, column, strategy, options=SimOptions(max_sim_s=task["max_sim_s"]))
+    return {"tau1_norm": task["tau1_norm"], "tau2_norm": task["tau2_norm"], **result_row(result),
+            "hand": hand.name}
 
 
 def torque_map(
@@ -62,6 +66,7 @@ def torque_map(
     mass_kg: float = 0.04,
     max_sim_s: float = 15.0,
     map_fn: MapFn | None = None,
+    hand: Any = None,
 ) -> Any:
     """Run the torque map.
 
@@ -75,6 +80,8 @@ def torque_map(
         mass_kg: Object mass m_B [kg].
         max_sim_s: Simulated-time limit per cell [s].
         map_fn: ``map_fn(fn, tasks) -> rows`` (default serial).
+        hand: :class:`transfer.hand.Hand` (default :meth:`~transfer.hand.Hand.thesis_ch2`, the
+            Ch. 2 experimental hand of Fig. 2.15-2.17).
 
     Returns:
         ``pandas.DataFrame`` with :data:`COLUMNS`, one row per cell (tau2 outer, tau1 inner).
@@ -86,6 +93,8 @@ def torque_map(
     import pandas as pd
 
     from transfer.column import SHAPES
+    from transfer.hand import Hand
+    from transfer.presets import hand_to_dict
 
     if strategy not in TORQUE_MAP_STRATEGIES:
         raise InvalidCommand(
@@ -97,11 +106,15 @@ def torque_map(
                     ("max_sim_s", max_sim_s)):
         if not (np.isfinite(v) and v > 0):
             raise InvalidCommand(f"`{name}` must be positive, got {v!r}")
+    hand = Hand.thesis_ch2() if hand is None else hand
+    if not isinstance(hand, Hand):
+        raise InvalidCommand(f"`hand` must be a transfer.hand.Hand, got {type(hand).__name__}")
+    hand_d = hand_to_dict(hand)
     axis = torque_axis(grid, tau_max)
     tasks = [
         {"shape": shape, "h_object_mm": float(h_object_mm), "mu": float(mu),
          "mass_kg": float(mass_kg), "strategy": strategy, "max_sim_s": float(max_sim_s),
-         "tau1_norm": round(float(t1), 9), "tau2_norm": round(float(t2), 9)}
+         "tau1_norm": round(float(t1), 9), "tau2_norm": round(float(t2), 9), "hand": hand_d}
         for t2 in axis for t1 in axis
     ]
     rows = run_cells(run_torque_cell, tasks, map_fn)

@@ -1,11 +1,13 @@
-"""The simulated wedge effect obeys rigid-body statics (why Fig. 2.15 is not reproduced).
+"""The simulated wedge effect obeys rigid-body statics (why Fig. 2.15 needs the Ch. 2 hand).
 
 Fingertips resting on the table push the 32 mm cylinder horizontally with the distal joints
 locked (a rigid wedge driven by joint 1). Sliding up over the two tips needs the contact force
 tilted by the friction angle alpha below the contact normal (theta_btm above the horizontal):
 the lift is 2 F tan(theta_btm - alpha) for a horizontal push F per side, so the wedge starts only
 when ``F > m g / (2 tan(theta_btm - alpha))`` and never when alpha >= theta_btm (self-locking).
-For this hand theta_btm = 31.6 deg, so mu = 0.7 (alpha 35 deg) is self-locking for rigid bodies.
+For the 10 mm tip of the Ch. 4 model theta_btm = 31.6 deg, so mu = 0.7 (alpha 35 deg) is
+self-locking for rigid bodies; for the Ch. 2 hand's 6 mm tip (:meth:`Hand.thesis_ch2`) theta_btm =
+43.2 deg: mu = 0.7 slides above the threshold, mu = 1.3 (alpha 52.4 deg) is self-locking.
 Measured (docs/robot-reproduction.md): at mu = 0.3 the onset lies between 1.1 and 1.5 times that
 threshold; at mu = 0.7 the tips stay blocked up to a push of 3 N per side (the map's largest
 tau_1 / (m_B g l_1) = 6 gives 1.35 N) and only the soft contacts let a 4 N push start the wedge.
@@ -29,6 +31,7 @@ from transfer.geometry import theta_btm_deg
 from transfer.hand import Hand
 
 HAND = Hand.thesis()
+HAND_CH2 = Hand.thesis_ch2()
 H_MM, MASS_KG = 32.0, 0.04
 
 
@@ -60,9 +63,9 @@ class RigidWedge(Strategy):
             driver.wait(self.push_s)
 
 
-def _rise_mm(mu: float, strategy: RigidWedge) -> float:
+def _rise_mm(mu: float, strategy: RigidWedge, hand: Hand = HAND) -> float:
     col = Column.from_mu(section_from_height("circle", H_MM), mu, mass_kg=MASS_KG)
-    drv = MujocoHand(HAND, col, time_limit_s=6.0)
+    drv = MujocoHand(hand, col, time_limit_s=6.0)
     mujoco.mj_forward(drv.model, drv.data)
     z0 = object_pose(drv).z_mm
     r = run_strategy(drv, strategy)
@@ -70,8 +73,8 @@ def _rise_mm(mu: float, strategy: RigidWedge) -> float:
     return object_pose(drv).z_mm - z0
 
 
-def _f_min_N(mu: float) -> float:
-    theta = math.radians(theta_btm_deg(section_from_height("circle", H_MM), HAND.d_tip_mm))
+def _f_min_N(mu: float, hand: Hand = HAND) -> float:
+    theta = math.radians(theta_btm_deg(section_from_height("circle", H_MM), hand.d_tip_mm))
     return MASS_KG * G_M_PER_S2 / (2.0 * math.tan(theta - math.atan(mu)))
 
 
@@ -92,3 +95,14 @@ def test_wedge_is_blocked_at_mu_07_over_the_maps_torque_range():
     assert math.atan(0.7) > math.radians(
         theta_btm_deg(section_from_height("circle", H_MM), HAND.d_tip_mm))
     assert _rise_mm(0.7, RigidWedge(tau1_norm=6.0)) < 1.0
+
+
+def test_ch2_hand_wedge_slides_at_mu_07_above_the_static_threshold_only():
+    assert _rise_mm(0.7, RigidWedge(push_N=1.5 * _f_min_N(0.7, HAND_CH2)), HAND_CH2) > 10.0
+    assert _rise_mm(0.7, RigidWedge(push_N=0.7 * _f_min_N(0.7, HAND_CH2)), HAND_CH2) < 1.0
+
+
+def test_ch2_hand_wedge_is_self_locking_at_mu_13():
+    assert math.atan(1.3) > math.radians(
+        theta_btm_deg(section_from_height("circle", H_MM), HAND_CH2.d_tip_mm))
+    assert _rise_mm(1.3, RigidWedge(push_N=3.0), HAND_CH2) < 1.0

@@ -39,17 +39,39 @@ def sliding_07():
     return torque_map(mu=0.7, grid=3, tau_max=6.0, max_sim_s=12.0)
 
 
-def test_sliding_map_at_mu_07_holds_but_does_not_envelop(sliding_07, tmp_path):
-    """Fig. 2.15 is NOT reproduced (docs/robot-reproduction.md): the simulated sliding grasp lifts
-    and holds the cylinder in some cells, but never as an enveloping grasp."""
+def test_sliding_map_succeeds_at_mu_07_where_tau1_is_large(sliding_07, tmp_path):
+    """Fig. 2.15 (Ch. 2 hand, the default): at mu = 0.7 the wedge lifts the cylinder into an
+    enveloping grasp over a region of large tau_1 (full grid in docs/robot-reproduction.md)."""
     f = sliding_07
     assert list(f.columns) == list(COLUMNS)
-    assert len(f) == 9 and set(f["status"]) == {"ok"}
-    assert f["held"].sum() >= 1
-    assert f["success"].sum() == 0
-    assert set(f.loc[f["held"] == 1, "outcome"]) <= {"fingertip"}
+    assert len(f) == 9 and set(f["status"]) == {"ok"} and set(f["hand"]) == {"thesis-ch2"}
+    ok = f[f["success"] == 1]
+    assert len(ok) >= 3
+    assert set(ok["outcome"]) == {"enveloped"}
+    assert (ok["tau1_norm"] >= 4.0).all()
+    assert f.loc[f["tau1_norm"] == 2.0, "success"].sum() == 0
     png = plot_torque_map(f, tmp_path / "m.png")
     assert png.stat().st_size > 1000
+
+
+def test_sliding_map_has_no_success_at_mu_13(sliding_07):
+    """Fig. 2.16: under mu = 1.3 the wedge is blocked; the same cells end held below the palm."""
+    f = torque_map(mu=1.3, grid=3, tau_max=6.0, max_sim_s=12.0)
+    assert f["success"].sum() == 0
+    won = sliding_07.loc[sliding_07["success"] == 1, ["tau1_norm", "tau2_norm"]]
+    same = f.merge(won, on=["tau1_norm", "tau2_norm"])
+    assert set(same["outcome"]) == {"fingertip"}
+
+
+def test_sliding_fails_at_mu_07_with_the_ch4_models_10mm_tip():
+    """With D_tip = 10 mm theta_btm (31.6 deg) < alpha (35 deg): mu = 0.7 is "large friction"
+    and the wedge cannot start (tests/robot/test_sliding_wedge.py)."""
+    from transfer.hand import Hand
+
+    f = torque_map(mu=0.7, grid=2, tau_max=6.0, max_sim_s=12.0, hand=Hand.thesis())
+    assert set(f["hand"]) == {"thesis"} and f["success"].sum() == 0
+    assert f.loc[(f["tau1_norm"] == 6.0) & (f["tau2_norm"] == 6.0), "outcome"].item() == (
+        "fingertip")
 
 
 def test_torque_map_is_deterministic_and_executor_independent(sliding_07):
@@ -57,9 +79,15 @@ def test_torque_map_is_deterministic_and_executor_independent(sliding_07):
     assert again.to_csv(index=False) == sliding_07.to_csv(index=False)
 
 
-def test_rolling_cell_succeeds_at_mu_13():
-    f = torque_map(mu=1.3, strategy="rolling", grid=1, tau_max=2.0, max_sim_s=12.0)
-    assert f.loc[0, "success"] == 1 and f.loc[0, "outcome"] == "enveloped"
+def test_rolling_succeeds_at_mu_13_where_the_sliding_grasp_fails():
+    """Fig. 2.17: under mu = 1.3 the rolling-based grasp envelops the cylinder (tau_1 >= tau_2 on
+    the full grid), where the sliding grasp of the same cells fails (Fig. 2.16)."""
+    f = torque_map(mu=1.3, strategy="rolling", grid=2, tau_max=4.0, max_sim_s=12.0)
+    ok = f[f["success"] == 1]
+    assert len(ok) >= 2 and set(ok["outcome"]) == {"enveloped"}
+    assert f.loc[(f["tau1_norm"] == 4.0) & (f["tau2_norm"] == 2.0), "success"].item() == 1
+    sliding = torque_map(mu=1.3, grid=1, tau_max=4.0, max_sim_s=12.0)
+    assert sliding.loc[0, "success"] == 0
 
 
 def test_spcm_map_columns_and_trend(tmp_path):
