@@ -25,7 +25,10 @@ carried back up by the same distance (the table clearance the approach had), and
 closes the envelope with the object already at the palm, link by link from the palm outwards
 (``PalmCarry.proximal_first``, :func:`robot.strategies.base.close_proximal_first`): one ramp on
 every joint curled the unloaded distal links in first, and they pushed the object off the palm or
-left the proximal links standing off it.
+left the proximal links standing off it. If the object falls off the fingertips during the descent
+(small objects lifted only a few mm: the palm reaches the object's height above the table without
+the palm sensor turning ON), ``PalmCarry.retry_plain_if_lost`` starts over with the approach and
+the plain DAM from where the object now lies.
 """
 
 from __future__ import annotations
@@ -118,6 +121,10 @@ class PalmCarry:
             every joint: with the object caged at the palm, the proximal links then press it
             against the palm before the distal links curl under it.
         stage_settle_s: Longest wait for each stage of that closure [s].
+        retry_plain_if_lost: When the descent ends on the floor (the palm came down to the
+            object's height above the table without the palm sensor turning ON: the object fell
+            off the fingertips), approach again and run the plain DAM (SPCM, then one torque
+            ramp, no carry) instead of closing the fingers on nothing.
     """
 
     descend_speed_mm_per_s: float = 10.0
@@ -125,6 +132,7 @@ class PalmCarry:
     settle_s: float = 0.1
     proximal_first: bool = True
     stage_settle_s: float = 1.0
+    retry_plain_if_lost: bool = True
 
     def __post_init__(self) -> None:
         check_positive("descend_speed_mm_per_s", self.descend_speed_mm_per_s)
@@ -360,7 +368,8 @@ class DitheredDam(Strategy):
         dam_after_contact(driver, log, self.ramp, self.dither, tau_norm=self.tau_norm,
                           mass_kg=self.mass_kg, grasp_max_s=self.grasp_max_s,
                           release=self.release, carry=self.carry,
-                          h_object_mm=self.approach.h_object_mm, table_z_mm=out.table_z_mm)
+                          h_object_mm=self.approach.h_object_mm, table_z_mm=out.table_z_mm,
+                          retry_approach=self.approach)
 
 
 def dam_after_contact(
@@ -378,9 +387,14 @@ def dam_after_contact(
     carry: PalmCarry | None = None,
     h_object_mm: float | None = None,
     table_z_mm: float | None = None,
+    retry_approach: ApproachParams | None = None,
 ) -> SpcmReport:
     """Phases ``spcm`` (with dither), with ``carry`` :func:`carry_to_palm`, ``grasp`` (constant
     torque reached along a ``torque_ramp_s`` [s] ramp), ``table_down`` from the current posture.
+
+    With ``carry.retry_plain_if_lost`` and ``retry_approach``: when the descent lost the object
+    (``carry_stop`` ``floor``), :func:`robot.strategies.approach.approach` with ``retry_approach``
+    and this function again without the carry (note ``carry_retry``).
 
     Raises:
         InvalidCommand: ``carry`` without ``h_object_mm`` [mm] and ``table_z_mm`` [mm].
@@ -395,6 +409,15 @@ def dam_after_contact(
     if carry is not None:
         carry_to_palm(driver, carry, log, h_object_mm=float(h_object_mm),  # type: ignore[arg-type]
                       table_z_mm=float(table_z_mm))  # type: ignore[arg-type]
+        if (carry.retry_plain_if_lost and retry_approach is not None
+                and log.notes["carry_stop"] == "floor"):
+            log.notes["carry_retry"] = True
+            out = approach(driver, retry_approach, log)
+            if not out.touched_table:
+                return rep
+            return dam_after_contact(driver, log, ramp, dither, tau_norm=tau_norm,
+                                     mass_kg=mass_kg, grasp_max_s=grasp_max_s, release=release,
+                                     torque_ramp_s=torque_ramp_s)
     with log.phase(driver, "grasp"):
         # Soft start from the torques the SPCM servos were giving (no jolt at the mode switch,
         # as in robot.strategies.dam).

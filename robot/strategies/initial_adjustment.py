@@ -408,6 +408,7 @@ class InitialAdjustmentGrasp(Strategy):
         if self.then == "dam":
             dam_after_contact(driver, log, self.ramp, self.dither, carry=self.carry,
                               h_object_mm=self.approach.h_object_mm, table_z_mm=out.table_z_mm,
+                              retry_approach=self.approach,
                               **kw)  # type: ignore[arg-type]
             return
         if self.then == "regrasping":

@@ -32,7 +32,8 @@ def plan_kit(column: Any, hand: Any, /, *, plan: Any = None) -> Any:
     dither, and the palm-to-object motion after the DAM lift
     (:class:`robot.strategies.dither.PalmCarry`: under large friction the object cannot slide up
     the links to the palm, so the palm comes down to it; the envelope then closes from the palm
-    outwards).
+    outwards; when the object falls off the fingertips during that descent, the approach and the
+    plain DAM start over).
 
     Raises:
         transfer.exceptions.Unreachable: the plan finds that the hand cannot envelop the object.
