@@ -10,7 +10,11 @@ opposite finger(s) hold still at the object's bottom as the pivot stop.
    that is p_top (a point high on the side face, where a horizontal push has the longest lever
    about the far bottom edge). If the tip travels over the object's expected width without a
    contact (the section narrows towards its top, e.g. a triangle), p_top is not found and the tip
-   instead comes down from above onto the top of the object, p'_top (Fig. 2.23(c)).
+   instead comes down from above onto the top of the object, p'_top (Fig. 2.23(c)). If the
+   contact lies further in than the tip's contact at the table (the near face leans inwards, the
+   section narrows towards its top: W_f > W_t of Sec. 2.3.6, a triangle), the tip moves up and
+   searches again with its centre at the object's height: pushed below its middle, a face leaning
+   30 deg only lets the tip slide up it, pushed near the top it turns the object.
 2. ``rotate``: the stop finger(s) are locked (under position control they yielded and the object
    slid instead of turning) and the inserter backs off (it would block the rising near edge).
    The pusher's tip then moves on the arc about the stop contact that the object's point follows
@@ -20,8 +24,11 @@ opposite finger(s) hold still at the object's bottom as the pivot stop.
    under the near edge), or fails when a pusher torque exceeds ``max_push_torque_Nm`` (the object
    does not rotate: the robot gives up, Sec. 2.3.7).
 3. ``insert``: the inserter slides along the table into the gap (Fig. 2.20(d)), pushing into the
-   wedge under the raised edge up to ``insert_torque_Nm``, so the object rests tilted on it; then
-   the pusher leaves the top and goes down to the table too.
+   wedge under the raised edge up to ``insert_torque_Nm``, so the object rests tilted on it, but no
+   deeper than where that wedge would tilt the object beyond ``insert_max_tilt_deg``
+   (:func:`wedge_distance_mm`); then the pusher leaves the top and goes down to the table too,
+   and when the inserter got under the raised edge the pusher follows it there (both fingers of
+   that side then carry the object, instead of one under it and one beside it).
 4. the chosen grasp continues from there (:data:`CONTINUATIONS`).
 """
 
@@ -75,6 +82,12 @@ class AdjustmentMotion:
             the wedge under the raised edge, which lifts the edge further).
         push_path: ``arc`` (the fingertip turns about the far bottom edge with the object) or
             ``horizontal`` (a level push, Fig. 2.20(b)).
+        top_push_lean_deg: When the near face leans inwards by more than this (measured from the
+            p_top contact against the contact at the table) the push moves up to the top of the
+            object [deg] (``None``: never).
+        insert_max_tilt_deg: The inserter goes no deeper than where, under the bottom face, it
+            would wedge the object up to this tilt [deg] (:func:`wedge_distance_mm`; a square
+            topples at 45 deg, an equilateral triangle at 60 deg). ``None``: no limit.
     """
 
     gap_factor: float = 1.2
@@ -88,6 +101,8 @@ class AdjustmentMotion:
     max_push_torque_Nm: float = 0.4
     push_path: str = "arc"
     insert_torque_Nm: float = 0.03
+    top_push_lean_deg: float | None = 15.0
+    insert_max_tilt_deg: float | None = 45.0
 
     def __post_init__(self) -> None:
         for name in ("gap_factor", "max_tilt_deg", "back_off_mm", "speed_mm_per_s",
@@ -103,6 +118,10 @@ class AdjustmentMotion:
             raise InvalidCommand(
                 f"`push_path` must be one of {', '.join(PUSH_PATHS)}, got {self.push_path!r}"
             )
+        for name in ("top_push_lean_deg", "insert_max_tilt_deg"):
+            v = getattr(self, name)
+            if v is not None and not (math.isfinite(v) and 0 < v < 90):
+                raise InvalidCommand(f"`{name}` must be in (0, 90) deg, got {v!r}")
         if not (math.isfinite(self.top_margin_mm) and self.top_margin_mm >= 0):
             raise InvalidCommand(f"`top_margin_mm` must be >= 0, got {self.top_margin_mm!r}")
 
@@ -117,7 +136,7 @@ class AdjustmentOutcome:
         rotated: The push reached the target tilt without exceeding the torque limit.
         tilt_deg: Estimated tilt at the end of the push [deg].
         width_mm: Object width measured between the fingertips at the table [mm].
-        inserted: The inserter stopped on a contact inside the gap.
+        inserted: The inserter stopped on a contact (or at the wedge limit) inside the gap.
     """
 
     p_top_found: bool
@@ -171,6 +190,24 @@ def tilt_for_advance_deg(width_mm: float, height_mm: float, advance_mm: float, /
         else:
             hi = mid
     return math.degrees(0.5 * (lo + hi))
+
+
+def wedge_distance_mm(r_tip_mm: float, tilt_deg: float, /) -> float:
+    """Distance [mm] from the pivot (the far bottom edge, on the table) of a fingertip centre that
+    rests on the table and touches the bottom face of an object tilted by ``tilt_deg`` about
+    that pivot: ``r / tan(tilt / 2)``.
+
+    The tip centre (u, r) is at the distance r from the face line through the pivot at the angle
+    phi: ``u sin phi - r cos phi = r``, so ``u = r (1 + cos phi) / sin phi = r / tan(phi / 2)``.
+    A tip pushed closer to the pivot than this wedges the object beyond ``tilt_deg``.
+
+    Raises:
+        InvalidCommand: ``r_tip_mm`` not positive or ``tilt_deg`` not in (0, 180).
+    """
+    check_positive("r_tip_mm", r_tip_mm)
+    if not (math.isfinite(tilt_deg) and 0 < tilt_deg < 180):
+        raise InvalidCommand(f"`tilt_deg` must be in (0, 180) deg, got {tilt_deg!r}")
+    return float(r_tip_mm / math.tan(math.radians(tilt_deg) / 2.0))
 
 
 def lock_finger(driver: HandDriver, finger: int, /) -> None:
@@ -245,6 +282,55 @@ def _push(
     return tilt, False, stop_yield
 
 
+def _push_at_top_if_narrowing(
+    driver: HandDriver,
+    pusher: int,
+    a_table: float,
+    a_out: float,
+    a_far: float,
+    d_table: float,
+    h_object_mm: float,
+    motion: AdjustmentMotion,
+    log: PhaseLog,
+    /,
+) -> bool:
+    """After the p_top search touched the near face: if the face leans inwards (the section
+    narrows towards its top, W_f > W_t of Sec. 2.3.6: the contact lies further in than the tip's
+    contact at the table), move the push point up to the top.
+
+    On a face leaning in by more than ``top_push_lean_deg`` a push below the face's middle presses
+    the object into the table (the contact normal points down past the far bottom edge) and the
+    arc push only slides the tip up the face (a 16 mm triangle turned 4 deg for an estimated
+    40 deg). With the tip centre at the object's height the contact is just below the top, above
+    the face's middle, where the normal force turns the object about the far edge.
+
+    Returns:
+        True when the pusher ends on a contact (at the top, or back at the first contact).
+    """
+    a_hit, d_hit = tip_ad(driver, pusher)
+    rise = d_table - d_hit
+    lean_mm = a_table - a_hit
+    lean_deg = math.degrees(math.atan2(lean_mm, max(rise, 1e-6)))
+    log.notes["adjust_face_lean_deg"] = round(lean_deg, 1)
+    r = driver.hand.r_tip_mm
+    d_top = d_table - (h_object_mm - r)
+    if motion.top_push_lean_deg is None or lean_deg < motion.top_push_lean_deg or d_top >= d_hit:
+        return True
+    speed, thr = motion.speed_mm_per_s, motion.contact_torque_Nm
+    move_tips(driver, {pusher: (a_out, d_hit)}, speed_mm_per_s=speed)
+    move_tips(driver, {pusher: (a_out, d_top)}, speed_mm_per_s=speed)
+    if move_tips(driver, {pusher: (a_far, d_top)}, speed_mm_per_s=speed,
+                 contact_torque_Nm=thr)[pusher]:
+        log.notes["adjust_push_at_top"] = True
+        return True
+    # nothing at the top (the height estimate was too high): back to the face contact
+    log.notes["adjust_push_at_top"] = False
+    move_tips(driver, {pusher: (a_out, d_top)}, speed_mm_per_s=speed)
+    move_tips(driver, {pusher: (a_out, d_hit)}, speed_mm_per_s=speed)
+    return move_tips(driver, {pusher: (a_far, d_hit)}, speed_mm_per_s=speed,
+                     contact_torque_Nm=thr)[pusher]
+
+
 def _roles(driver: HandDriver) -> tuple[int, int, list[int]]:
     right, left = fingers_on_side(driver, +1), fingers_on_side(driver, -1)
     if len(right) >= 2:
@@ -288,6 +374,9 @@ def initial_adjustment(
         hit = move_tips(driver, {pusher: (a_far, d_push)},
                         speed_mm_per_s=motion.speed_mm_per_s, contact_torque_Nm=thr)[pusher]
         p_top = bool(hit)
+        if p_top:
+            hit = _push_at_top_if_narrowing(driver, pusher, a0, a_out, a_far, d_table,
+                                            h_object_mm, motion, log)
         if not p_top:  # p'_top: come down on the top of the object, near the pusher's side
             a_top = a_of_x(driver, pusher, x_near - side * (0.25 * width))
             d_above = d_table - (h_object_mm + r + 4.0 - r)
@@ -327,9 +416,27 @@ def initial_adjustment(
         return AdjustmentOutcome(p_top, True, False, tilt, width, False)
     with log.phase(driver, "insert"):
         x_limit = x_near - side * gap
-        ins = insert_along_table(driver, [inserter], z_table, x_limit,
-                                 speed_mm_per_s=motion.speed_mm_per_s,
-                                 contact_torque_Nm=motion.insert_torque_Nm)
+        stop = None
+        if motion.insert_max_tilt_deg is not None:
+            # a 16 mm triangle wedged on to 62 deg toppled over its far edge. The limit applies
+            # where the tip can be under the bottom face (inside the near face); an object
+            # narrower than that distance is pushed up to the torque stop. It is a stop
+            # condition on the same path (the motion is unchanged until the tip gets there).
+            x_wedge = x_far + side * wedge_distance_mm(r, motion.insert_max_tilt_deg)
+            if side * (x_wedge - x_limit) > 0 and side * (x_near - x_wedge) > 0:
+                log.notes["adjust_insert_limit"] = "wedge"
+
+                def stop() -> bool:
+                    return side * (tip_x_mm(driver, inserter) - x_wedge) <= 0
+
+        d_table = table_depth_mm(driver, z_table)  # as insert_along_table, with the stop
+        move_tips(driver, {inserter: (tip_ad(driver, inserter)[0], d_table)},
+                  speed_mm_per_s=motion.speed_mm_per_s)
+        ins = move_tips(driver, {inserter: (a_of_x(driver, inserter, x_limit), d_table)},
+                        speed_mm_per_s=motion.speed_mm_per_s,
+                        contact_torque_Nm=motion.insert_torque_Nm, stop=stop)
+        if stop is not None:
+            x_limit = x_wedge
         inserted = bool(ins[inserter])
         # the pusher leaves the face and goes down to the table beside the inserter. It first
         # moves out to where it rose in find_p_top (``back_off_mm`` outside the near face at the
@@ -339,8 +446,20 @@ def initial_adjustment(
         a, d = tip_ad(driver, pusher)
         move_tips(driver, {pusher: (max(a + motion.back_off_mm, a_out), d)},
                   speed_mm_per_s=motion.speed_mm_per_s)
-        insert_along_table(driver, [pusher], z_table, x_limit,
-                           speed_mm_per_s=motion.speed_mm_per_s, contact_torque_Nm=thr)
+        # How far the inserter got past the point where a tip at the table touched the near face
+        # before the tilt. More than a tip radius: it is under the raised edge, and the pusher
+        # follows it there, slowly (at 30 mm/s it knocked a 32 mm box off the table) and up to
+        # the same torque (the 0.01 N m contact threshold stops it at once on the table's
+        # friction). Otherwise the pusher only comes down. With the pusher left outside, a 24 mm
+        # rubber triangle propped on the inserter alone was turned over by the closure.
+        depth = side * (x_near + side * r - tip_x_mm(driver, inserter))
+        follow = depth > r
+        insert_along_table(
+            driver, [pusher], z_table, x_limit,
+            speed_mm_per_s=motion.push_speed_mm_per_s if follow else motion.speed_mm_per_s,
+            contact_torque_Nm=motion.insert_torque_Nm if follow else thr)
+        log.notes["adjust_insert_depth_mm"] = round(depth, 1)
+        log.notes["adjust_pusher_follows"] = follow
         for i in stops:
             hold_position(driver, i)
     return AdjustmentOutcome(p_top, True, True, tilt, width, inserted)

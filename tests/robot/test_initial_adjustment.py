@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from robot.exceptions import InvalidCommand
-from robot.simulate import simulate
+from robot.simulate import SimOptions, simulate
 from robot.strategies.approach import ApproachParams, approach
 from robot.strategies.base import Strategy
 from robot.strategies.initial_adjustment import (
@@ -97,7 +97,8 @@ def test_adjustment_lets_the_dam_grasp_a_rectangle_that_the_dam_alone_cannot():
     _, dam, _ = cell_strategy(col, hand, "dam")
     chosen, ggs, _ = cell_strategy(col, hand, "ggs")
     assert chosen == "dam_rotating" and isinstance(ggs, InitialAdjustmentGrasp)
-    plain, adj = simulate(hand, col, dam), simulate(hand, col, ggs)
+    opt = SimOptions(max_sim_s=40.0)  # as in the sweep (the GGS takes about 21 s)
+    plain, adj = simulate(hand, col, dam, options=opt), simulate(hand, col, ggs, options=opt)
     assert plain.status == adj.status == "ok"
     assert not plain.success  # Fig. 2.19(b): pushing at the bottom gives no lifting force
     assert adj.success and adj.outcome == "enveloped"
