@@ -209,7 +209,12 @@ def close_proximal_first(
     joint 1's through the tip contact (about 10 mm from joint 1, 47 mm from joint 2), the finger
     snaps open at joint 2 and link 1 swings onto the object's side. Under constant torque the tip
     contacts then creep (soft friction), faster than the settle tolerance of 0.11 deg per 0.2 s,
-    so most stages end at ``settle_max_s`` rather than settled (the returned flags).
+    so most stages end at ``settle_max_s`` rather than settled (the returned flags). On a 12 mm
+    circle the snap comes at stage 3 instead (joint 2 holds until the distal joint pushes the tip
+    on), and the finger ends as a loop with its tip wedged between the object and its own link 1
+    (the scene's link 1 / link 3 contact). Where it stops is held by the tip friction short of the
+    torque equilibrium; the GGS then dithers the torques
+    (:func:`robot.strategies.dither.dither_torques`).
 
     Args:
         driver: The hand.

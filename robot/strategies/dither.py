@@ -25,10 +25,21 @@ carried back up by the same distance (the table clearance the approach had), and
 closes the envelope with the object already at the palm, link by link from the palm outwards
 (``PalmCarry.proximal_first``, :func:`robot.strategies.base.close_proximal_first`): one ramp on
 every joint curled the unloaded distal links in first, and they pushed the object off the palm or
-left the proximal links standing off it. If the object falls off the fingertips during the descent
-(small objects lifted only a few mm: the palm reaches the object's height above the table without
-the palm sensor turning ON), ``PalmCarry.retry_plain_if_lost`` starts over with the approach and
-the plain DAM from where the object now lies.
+left the proximal links standing off it. That closure stalls short of the torque equilibrium:
+with the object at the palm every finger touches it with its fingertip only, and the tip friction
+holds the finger in a posture where links 1-2 stand 10-13 mm off (12-16 mm objects; the joints
+then creep at a few deg/s under the soft contacts). Without friction the constant torques would
+drive the finger to the feasible posture of largest ``tau . q`` (no link in the object, the palm
+or, as in the scene, link 3 in link 1; joints <= 150 deg), which for a 12 / 16 mm circle at the
+palm has links 1 and 3 on the object and the distal joint near its limit (I_ai 1.12 / 0.73,
+within I_ae 1.45 / 1.15; where the closure stalls I_a is 1.75 / 1.28). So, as the GGS does when
+the DAM jams (Sec. 5.2: "apply small vibration signal (dither signal) to each joint, so that we
+can reduce the equivalent contact friction"), the constant torques are dithered for
+``PalmCarry.closure_dither.duration_s`` (:func:`dither_torques`, +-30 % at 20 Hz) and then held
+constant (the thesis' constant torque control at the end). If the object falls off the fingertips
+during the descent (small objects lifted only a few mm: the palm reaches the object's height above
+the table without the palm sensor turning ON), ``PalmCarry.retry_plain_if_lost`` starts over with
+the approach and the plain DAM from where the object now lies.
 """
 
 from __future__ import annotations
@@ -45,6 +56,7 @@ from robot.strategies.approach import ApproachParams, approach
 from robot.strategies.base import (
     PhaseLog,
     Strategy,
+    apply_torques,
     check_positive,
     close_proximal_first,
     hold_position,
@@ -108,6 +120,55 @@ class SpcmReport:
 
 
 @dataclass(frozen=True)
+class TorqueDither:
+    """Dither on the constant torques at the end of the palm-outwards closure (module docstring).
+
+    Attributes:
+        rel_amplitude: Amplitude of the sinusoid as a fraction of each joint's torque [-] (in
+            (0, 1]: the torque never reverses).
+        frequency_hz: Its frequency [Hz] (the plan's :class:`transfer.ggs.DitherParams` 20 Hz).
+        duration_s: How long it is applied [s].
+    """
+
+    rel_amplitude: float = 0.3
+    frequency_hz: float = 20.0
+    duration_s: float = 1.0
+
+    def __post_init__(self) -> None:
+        check_positive("frequency_hz", self.frequency_hz)
+        check_positive("duration_s", self.duration_s)
+        if not (math.isfinite(self.rel_amplitude) and 0 < self.rel_amplitude <= 1):
+            raise InvalidCommand(
+                f"`rel_amplitude` must be in (0, 1], got {self.rel_amplitude!r}"
+            )
+
+
+def dither_torques(driver: HandDriver, tau_Nm: np.ndarray, dither: TorqueDither, /) -> float:
+    """Constant torque control with a dither: every joint gets ``tau (1 + a sin(2 pi f t))``
+    for ``dither.duration_s``, then exactly ``tau_Nm`` again.
+
+    Args:
+        driver: The hand (every joint should already be under torque control).
+        tau_Nm: (n_fingers, n_joints) constant torques [N m] (NaN where a finger has fewer
+            joints).
+        dither: Amplitude, frequency and duration.
+
+    Returns:
+        The time the dither was applied [s].
+    """
+    tau = np.asarray(tau_Nm, dtype=float)
+    w = 2.0 * math.pi * dither.frequency_hz
+    t0 = driver.time_s()
+    period = driver.control_period_s
+    while driver.time_s() - t0 < dither.duration_s - 1e-9:
+        k = 1.0 + dither.rel_amplitude * math.sin(w * (driver.time_s() - t0 + period))
+        apply_torques(driver, tau * k)
+        driver.wait(period)
+    apply_torques(driver, tau)
+    return driver.time_s() - t0
+
+
+@dataclass(frozen=True)
 class PalmCarry:
     """The palm-to-object motion after the DAM lift (module docstring).
 
@@ -133,6 +194,7 @@ class PalmCarry:
     proximal_first: bool = True
     stage_settle_s: float = 1.0
     retry_plain_if_lost: bool = True
+    closure_dither: TorqueDither | None = TorqueDither()
 
     def __post_init__(self) -> None:
         check_positive("descend_speed_mm_per_s", self.descend_speed_mm_per_s)
@@ -390,7 +452,9 @@ def dam_after_contact(
     retry_approach: ApproachParams | None = None,
 ) -> SpcmReport:
     """Phases ``spcm`` (with dither), with ``carry`` :func:`carry_to_palm`, ``grasp`` (constant
-    torque reached along a ``torque_ramp_s`` [s] ramp), ``table_down`` from the current posture.
+    torque reached along a ``torque_ramp_s`` [s] ramp; with ``carry.proximal_first`` joint by joint
+    from the palm outwards, then ``carry.closure_dither``), ``table_down`` from the current
+    posture.
 
     With ``carry.retry_plain_if_lost`` and ``retry_approach``: when the descent lost the object
     (``carry_stop`` ``floor``), :func:`robot.strategies.approach.approach` with ``retry_approach``
@@ -426,6 +490,9 @@ def dam_after_contact(
             log.notes["closure_settled"] = "/".join(
                 str(int(v)) for v in close_proximal_first(driver, tau, ramp_s=torque_ramp_s,
                                                          settle_max_s=carry.stage_settle_s))
+            if carry.closure_dither is not None:
+                log.notes["closure_dither_s"] = round(
+                    dither_torques(driver, tau, carry.closure_dither), 3)
         else:
             ramp_torques(driver, tau, duration_s=torque_ramp_s)
         log.notes["grasp_settled"] = wait_settled(driver, max_s=grasp_max_s)

@@ -12,7 +12,8 @@ from robot.driver import JointMode
 from robot.exceptions import InvalidCommand
 from robot.mujoco_hand import MujocoHand
 from robot.simulate import SimOptions, run_strategy
-from robot.strategies.base import close_proximal_first, normalised_torques_Nm
+from robot.strategies.base import apply_torques, close_proximal_first, normalised_torques_Nm
+from robot.strategies.dither import TorqueDither, dither_torques
 from robot.success import object_pose
 from robot.sweeps.objects import SURFACE_MU, cell_strategy
 from transfer import Column, Hand, section_from_height
@@ -61,11 +62,44 @@ def test_closure_rejects_a_wrong_torque_array():
         close_proximal_first(d, np.zeros((3, 3)), ramp_s=-1.0)
 
 
-def _run(shape: str, h_mm: float, surface: str, *, proximal_first: bool = True):
+def test_torque_dither_oscillates_about_the_constant_torques_and_ends_on_them():
+    # fingers in free space: tau (1 + a sin 2 pi f t) for the duration, then exactly tau
+    d = _driver(_column("circle", 16.0, "paper"))
+    tau = normalised_torques_Nm(d, (2.0, 1.0, 1.0), 0.04)
+    apply_torques(d, tau)
+    d.wait(0.05)
+    seen: list[np.ndarray] = []
+    d.add_observer(lambda drv: seen.append(drv.joint_torques_Nm().copy()))
+    dither = TorqueDither(rel_amplitude=0.4, frequency_hz=10.0, duration_s=0.5)
+    spent = dither_torques(d, tau, dither)
+    assert spent == pytest.approx(0.5, abs=d.control_period_s)
+    ratio = np.array([t[0, 0] / tau[0, 0] for t in seen])
+    assert ratio.max() == pytest.approx(1.4, abs=0.02)
+    assert ratio.min() == pytest.approx(0.6, abs=0.02)
+    # 10 Hz for 0.5 s: 5 periods, 10 crossings of the constant torque (+-1 at the ends)
+    crossings = int(np.sum(np.diff(np.sign(ratio - 1.0)) != 0))
+    assert 8 <= crossings <= 11
+    d.wait(d.control_period_s)
+    np.testing.assert_allclose(d.joint_torques_Nm(), tau, rtol=1e-6, atol=1e-9)
+    for i, f in enumerate(HAND.fingers):
+        for j in range(f.n_joints):
+            assert d.joint_mode(i, j) is JointMode.TORQUE
+
+
+@pytest.mark.parametrize("amp", [0.0, 1.5, float("nan")])
+def test_torque_dither_amplitude_is_checked(amp: float):
+    with pytest.raises(InvalidCommand, match="rel_amplitude"):
+        TorqueDither(rel_amplitude=amp)
+
+
+def _run(shape: str, h_mm: float, surface: str, *, proximal_first: bool = True,
+         closure_dither: bool = True):
     col = _column(shape, h_mm, surface)
     _, strategy, _ = cell_strategy(col, HAND, "ggs")
     if not proximal_first:
         strategy = replace(strategy, carry=replace(strategy.carry, proximal_first=False))
+    if not closure_dither:
+        strategy = replace(strategy, carry=replace(strategy.carry, closure_dither=None))
     d = _driver(col)
     return run_strategy(d, strategy)
 
@@ -78,6 +112,18 @@ def test_rubber_cylinder_closed_from_the_palm_is_enveloped_more_tightly():
     bad = _run("circle", 16.0, "rubber", proximal_first=False)
     assert bad.I_b < 1.1  # at the palm either way
     assert good.I_a < bad.I_a - 0.03
+
+
+def test_dithered_closure_envelops_the_16mm_paper_circle_the_tip_friction_held_off():
+    # without the dither the closure stalls with the tips on the object and links 1-2 of finger 0
+    # off it (I_a 1.28 > I_ae 1.15); the dither lets the fingers move on towards the torque
+    # equilibrium, which has link 1 on the object
+    stalled = _run("circle", 16.0, "paper", closure_dither=False)
+    assert stalled.I_b < 1.1 and not stalled.success
+    res = _run("circle", 16.0, "paper")
+    assert res.success and res.outcome == "enveloped"
+    assert res.I_a < stalled.I_a - 0.3
+    assert res.notes["closure_dither_s"] == pytest.approx(1.0, abs=0.01)
 
 
 def test_tilted_triangle_stays_on_the_inserted_finger():
