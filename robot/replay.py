@@ -28,10 +28,11 @@ from robot.model import ModelOptions
 from robot.mujoco_hand import MujocoHand
 from robot.strategies.approach import ApproachParams
 from robot.strategies.base import check_positive
-from robot.strategies.dither import PalmCarry, SpcmRamp
+from robot.strategies.dither import SpcmRamp
 from robot.strategies.flow_executor import Attempt, ExecutorOptions, put_back, run_flow
 from robot.strategies.ggs_executor import StrategyKit, run_ggs
 from robot.strategies.initial_adjustment import AdjustmentMotion
+from robot.strategies.palm_carry import PalmCarry
 from robot.success import ContactTrace, judge
 from transfer.ggs import GGS_STRATEGIES, ggs_plan
 from transfer.observed import ObservedStrategy

@@ -202,7 +202,7 @@ def close_proximal_first(
     object away from the palm before the proximal links arrive. At the end every joint is under
     ``tau_Nm``.
 
-    Measured after :func:`robot.strategies.dither.carry_to_palm` (12-16 mm objects): the fingers
+    Measured after :func:`robot.strategies.palm_carry.carry_to_palm` (12-16 mm objects): the fingers
     are then folded into a claw (joint 1 at 20-40 deg, joint 2 at 135-145 deg, the distal links
     under the object), so stage 1 turns the rigid finger about joint 1 and only presses the tips
     up against the object (link 1 does not approach it); at stage 2 joint 2's torque cannot hold
@@ -214,7 +214,7 @@ def close_proximal_first(
     on), and the finger ends as a loop with its tip wedged between the object and its own link 1
     (the scene's link 1 / link 3 contact). Where it stops is held by the tip friction short of the
     torque equilibrium; the GGS then dithers the torques
-    (:func:`robot.strategies.dither.dither_torques`).
+    (:func:`robot.strategies.palm_carry.dither_torques`).
 
     Args:
         driver: The hand.

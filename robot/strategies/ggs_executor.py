@@ -18,10 +18,11 @@ from robot.exceptions import InvalidCommand
 from robot.strategies.approach import ApproachParams
 from robot.strategies.base import Strategy, check_positive, normalised_torques_Nm
 from robot.strategies.direct import DirectGrasp
-from robot.strategies.dither import DitheredDam, PalmCarry, SpcmRamp
+from robot.strategies.dither import DitheredDam, SpcmRamp
 from robot.strategies.finish import ReleaseCheck, check_tau_norm
 from robot.strategies.flow_executor import ExecutionResult, ExecutorOptions, Judge, run_attempt
 from robot.strategies.initial_adjustment import AdjustmentMotion, InitialAdjustmentGrasp
+from robot.strategies.palm_carry import PalmCarry
 from robot.strategies.regrasping import RegraspingGrasp, RegraspParams
 from robot.strategies.sliding import SlidingGrasp
 from transfer.ggs import DitherParams, GGSPlan

@@ -26,9 +26,10 @@ opposite finger(s) hold still at the object's bottom as the pivot stop.
 3. ``insert``: the inserter slides along the table into the gap (Fig. 2.20(d)), pushing into the
    wedge under the raised edge up to ``insert_torque_Nm``, so the object rests tilted on it, but no
    deeper than where that wedge would tilt the object beyond ``insert_max_tilt_deg``
-   (:func:`wedge_distance_mm`); then the pusher leaves the top and goes down to the table too,
-   and when the inserter got under the raised edge the pusher follows it there (both fingers of
-   that side then carry the object, instead of one under it and one beside it).
+   (:func:`robot.strategies.adjust_geometry.wedge_distance_mm`); then the pusher leaves the top and
+   goes down to the table too, and when the inserter got under the raised edge the pusher follows
+   it there (both fingers of that side then carry the object, instead of one under it and one
+   beside it).
 4. the chosen grasp continues from there (:data:`CONTINUATIONS`).
 """
 
@@ -39,17 +40,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robot.driver import HandDriver, LockCommand, PositionCommand
+from robot.driver import HandDriver
 from robot.exceptions import InvalidCommand
+from robot.strategies.adjust_geometry import wedge_distance_mm
+from robot.strategies.adjust_push import (
+    adjustment_roles,
+    lock_finger,
+    push_at_top_if_narrowing,
+    push_rotate,
+)
 from robot.strategies.approach import ApproachOutcome, ApproachParams, approach
 from robot.strategies.base import PhaseLog, Strategy, check_positive, hold_position
-from robot.strategies.dither import PalmCarry, SpcmRamp, dam_after_contact
+from robot.strategies.dither import SpcmRamp, dam_after_contact
 from robot.strategies.finish import ReleaseCheck, check_tau_norm
-from robot.strategies.planar import ik_tip_fixed_distal
+from robot.strategies.palm_carry import PalmCarry
 from robot.strategies.regrasping import finish_with_torque
 from robot.strategies.tips import (
     a_of_x,
-    fingers_on_side,
     insert_along_table,
     move_hand_to,
     move_tips,
@@ -147,199 +154,6 @@ class AdjustmentOutcome:
     inserted: bool
 
 
-def _face_advance_mm(width_mm: float, height_mm: float, phi_rad: float, /) -> float:
-    """How far [mm] the near face's point at ``height_mm`` has moved in after a tilt ``phi_rad``
-    about the far bottom edge: ``w - (w cos phi - (h - w sin phi) tan phi)``."""
-    w, h = width_mm, height_mm
-    return w - (w * math.cos(phi_rad) - (h - w * math.sin(phi_rad)) * math.tan(phi_rad))
-
-
-def max_advance_tilt_deg(width_mm: float, height_mm: float, /, *, limit_deg: float = 60.0) -> float:
-    """Tilt [deg] in [0, ``limit_deg``] at which the face advance of :func:`tilt_for_advance_deg`
-    is largest (``limit_deg`` when it still grows there).
-
-    The advance ``w (1 - cos phi) + (h - w sin phi) tan phi`` has the derivative
-    ``(h - w sin phi) / cos^2 phi``: it grows while the push height is above the turned near edge
-    (``w sin phi < h``) and has its maximum at ``phi = asin(h / w)`` when ``h < w``.
-    """
-    if height_mm >= width_mm:
-        return float(limit_deg)
-    return float(min(math.degrees(math.asin(height_mm / width_mm)), limit_deg))
-
-
-def tilt_for_advance_deg(width_mm: float, height_mm: float, advance_mm: float, /) -> float:
-    """Tilt [deg] of a box-like section of ``width_mm`` turning about its far bottom edge when a
-    fingertip at ``height_mm`` above the table pushes its near face in by ``advance_mm``.
-
-    The face's point at height h after a tilt phi lies at ``w cos phi - (h - w sin phi) tan phi``
-    from the pivot. The advance is monotonic only up to :func:`max_advance_tilt_deg` (at most
-    60 deg); the inverse is found by bisection on that branch, and an advance at or beyond its
-    maximum returns the tilt of the maximum.
-    """
-    w, h = width_mm, height_mm
-    if advance_mm <= 0:
-        return 0.0
-    hi = math.radians(max_advance_tilt_deg(w, h))
-    if _face_advance_mm(w, h, hi) <= advance_mm:
-        return math.degrees(hi)
-    lo = 0.0
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        if _face_advance_mm(w, h, mid) < advance_mm:
-            lo = mid
-        else:
-            hi = mid
-    return math.degrees(0.5 * (lo + hi))
-
-
-def wedge_distance_mm(r_tip_mm: float, tilt_deg: float, /) -> float:
-    """Distance [mm] from the pivot (the far bottom edge, on the table) of a fingertip centre that
-    rests on the table and touches the bottom face of an object tilted by ``tilt_deg`` about
-    that pivot: ``r / tan(tilt / 2)``.
-
-    The tip centre (u, r) is at the distance r from the face line through the pivot at the angle
-    phi: ``u sin phi - r cos phi = r``, so ``u = r (1 + cos phi) / sin phi = r / tan(phi / 2)``.
-    A tip pushed closer to the pivot than this wedges the object beyond ``tilt_deg``.
-
-    Raises:
-        InvalidCommand: ``r_tip_mm`` not positive or ``tilt_deg`` not in (0, 180).
-    """
-    check_positive("r_tip_mm", r_tip_mm)
-    if not (math.isfinite(tilt_deg) and 0 < tilt_deg < 180):
-        raise InvalidCommand(f"`tilt_deg` must be in (0, 180) deg, got {tilt_deg!r}")
-    return float(r_tip_mm / math.tan(math.radians(tilt_deg) / 2.0))
-
-
-def lock_finger(driver: HandDriver, finger: int, /) -> None:
-    """Lock every joint of ``finger`` at its current angle (stiffer than position control)."""
-    for j in range(driver.hand.fingers[finger].n_joints):
-        driver.command(finger, j, LockCommand())
-
-
-def _mean_x(driver: HandDriver, fingers: list[int], /) -> float:
-    return float(np.mean([tip_x_mm(driver, i) for i in fingers]))
-
-
-def _push(
-    driver: HandDriver,
-    pusher: int,
-    stops: list[int],
-    pivot_ad: tuple[float, float],
-    width_mm: float,
-    target_deg: float,
-    motion: AdjustmentMotion,
-    log: PhaseLog,
-    /,
-) -> tuple[float, bool, float]:
-    """The ``rotate`` push, until the estimated tilt reaches ``target_deg`` or the push is blocked.
-
-    ``arc``: the fingertip moves on the circle about ``pivot_ad`` (the stop contact) that a point
-    fixed to the turning object follows, so the contact does not slide up the face (with rubber,
-    friction against that sliding stops the rotation); the tilt is the angle the fingertip has
-    turned about the pivot. ``horizontal``: a level push, tilt from :func:`tilt_for_advance_deg`.
-    Both use the encoders only and correct for the stops' outward travel (the pivot moves with
-    them). Returns (estimated tilt [deg], blocked, the stops' outward travel [mm]).
-    """
-    f = driver.hand.fingers[pusher]
-    th_last = float(driver.joint_angles_rad()[pusher, f.n_joints - 1])
-    x_stop0 = _mean_x(driver, stops)
-    a_c, d_c = tip_ad(driver, pusher)
-    a_p, d_p = pivot_ad
-    px, pz = a_c - a_p, d_p - d_c  # tip relative to the pivot: towards the near side, up [mm]
-    radius, ang0 = math.hypot(px, pz), math.atan2(pz, px)
-    arc = motion.push_path == "arc"
-    step = motion.push_speed_mm_per_s * driver.control_period_s / (max(radius, 1.0) if arc else 1)
-    limit = math.radians(motion.max_tilt_deg + 10.0) if arc else 1.5 * width_mm
-
-    def path(c: float) -> tuple[float, float]:
-        if arc:
-            return a_p + radius * math.cos(ang0 + c), d_p - radius * math.sin(ang0 + c)
-        return a_c - c, d_c
-
-    cmd, tilt, stop_yield = 0.0, 0.0, 0.0
-    while tilt < target_deg and cmd < limit:
-        lag = math.dist(tip_ad(driver, pusher), path(cmd))
-        tau = driver.joint_torques_Nm()[pusher]
-        if float(np.nanmax(np.abs(tau))) > motion.max_push_torque_Nm or lag > 3.0:
-            log.notes["adjust_blocked"] = "torque" if lag <= 3.0 else "lag"
-            return tilt, True, stop_yield
-        cmd += step
-        try:
-            q1, q2 = ik_tip_fixed_distal(f, *path(cmd), theta_last_rad=th_last)
-        except InvalidCommand:
-            log.notes["adjust_blocked"] = "reach"
-            return tilt, True, stop_yield
-        driver.command(pusher, 0, PositionCommand(q1))
-        driver.command(pusher, 1, PositionCommand(q2))
-        driver.wait(driver.control_period_s)
-        stop_yield = max(f.side * (x_stop0 - _mean_x(driver, stops)), 0.0)
-        a_now, d_now = tip_ad(driver, pusher)
-        if arc:  # the pivot moved out with the stops (towards smaller a of the pusher)
-            ang = math.atan2(d_p - d_now, a_now - (a_p - stop_yield))
-            tilt = max(math.degrees(ang - math.atan2(pz, px + stop_yield)), 0.0)
-        else:
-            tilt = tilt_for_advance_deg(width_mm, max(pz, 1.0), a_c - a_now - stop_yield)
-    return tilt, False, stop_yield
-
-
-def _push_at_top_if_narrowing(
-    driver: HandDriver,
-    pusher: int,
-    a_table: float,
-    a_out: float,
-    a_far: float,
-    d_table: float,
-    h_object_mm: float,
-    motion: AdjustmentMotion,
-    log: PhaseLog,
-    /,
-) -> bool:
-    """After the p_top search touched the near face: if the face leans inwards (the section
-    narrows towards its top, W_f > W_t of Sec. 2.3.6: the contact lies further in than the tip's
-    contact at the table), move the push point up to the top.
-
-    On a face leaning in by more than ``top_push_lean_deg`` a push below the face's middle presses
-    the object into the table (the contact normal points down past the far bottom edge) and the
-    arc push only slides the tip up the face (a 16 mm triangle turned 4 deg for an estimated
-    40 deg). With the tip centre at the object's height the contact is just below the top, above
-    the face's middle, where the normal force turns the object about the far edge.
-
-    Returns:
-        True when the pusher ends on a contact (at the top, or back at the first contact).
-    """
-    a_hit, d_hit = tip_ad(driver, pusher)
-    rise = d_table - d_hit
-    lean_mm = a_table - a_hit
-    lean_deg = math.degrees(math.atan2(lean_mm, max(rise, 1e-6)))
-    log.notes["adjust_face_lean_deg"] = round(lean_deg, 1)
-    r = driver.hand.r_tip_mm
-    d_top = d_table - (h_object_mm - r)
-    if motion.top_push_lean_deg is None or lean_deg < motion.top_push_lean_deg or d_top >= d_hit:
-        return True
-    speed, thr = motion.speed_mm_per_s, motion.contact_torque_Nm
-    move_tips(driver, {pusher: (a_out, d_hit)}, speed_mm_per_s=speed)
-    move_tips(driver, {pusher: (a_out, d_top)}, speed_mm_per_s=speed)
-    if move_tips(driver, {pusher: (a_far, d_top)}, speed_mm_per_s=speed,
-                 contact_torque_Nm=thr)[pusher]:
-        log.notes["adjust_push_at_top"] = True
-        return True
-    # nothing at the top (the height estimate was too high): back to the face contact
-    log.notes["adjust_push_at_top"] = False
-    move_tips(driver, {pusher: (a_out, d_top)}, speed_mm_per_s=speed)
-    move_tips(driver, {pusher: (a_out, d_hit)}, speed_mm_per_s=speed)
-    return move_tips(driver, {pusher: (a_far, d_hit)}, speed_mm_per_s=speed,
-                     contact_torque_Nm=thr)[pusher]
-
-
-def _roles(driver: HandDriver) -> tuple[int, int, list[int]]:
-    right, left = fingers_on_side(driver, +1), fingers_on_side(driver, -1)
-    if len(right) >= 2:
-        return right[0], right[1], left
-    if len(left) >= 2:
-        return left[0], left[1], right
-    raise InvalidCommand("the initial adjustment motion needs two fingers on one side of the palm")
-
-
 def initial_adjustment(
     driver: HandDriver,
     out: ApproachOutcome,
@@ -350,7 +164,7 @@ def initial_adjustment(
 ) -> AdjustmentOutcome:
     """Phases ``find_p_top``, ``rotate``, ``insert`` after an approach (module docstring)."""
     hand = driver.hand
-    pusher, inserter, stops = _roles(driver)
+    pusher, inserter, stops = adjustment_roles(driver)
     side = hand.fingers[pusher].side
     r = hand.r_tip_mm
     thr = motion.contact_torque_Nm
@@ -375,7 +189,7 @@ def initial_adjustment(
                         speed_mm_per_s=motion.speed_mm_per_s, contact_torque_Nm=thr)[pusher]
         p_top = bool(hit)
         if p_top:
-            hit = _push_at_top_if_narrowing(driver, pusher, a0, a_out, a_far, d_table,
+            hit = push_at_top_if_narrowing(driver, pusher, a0, a_out, a_far, d_table,
                                             h_object_mm, motion, log)
         if not p_top:  # p'_top: come down on the top of the object, near the pusher's side
             a_top = a_of_x(driver, pusher, x_near - side * (0.25 * width))
@@ -404,7 +218,8 @@ def initial_adjustment(
         # the object turns about its contact with the locked stop fingertip (the normals of the
         # table and stop contacts meet there; the far bottom edge slides a little towards us)
         pivot = (a_of_x(driver, pusher, x_far), d_table)
-        tilt, blocked, stop_yield = _push(driver, pusher, stops, pivot, width, target, motion, log)
+        tilt, blocked, stop_yield = push_rotate(driver, pusher, stops, pivot, width, target,
+                                                motion, log)
         hold_position(driver, pusher)
         log.notes["adjust_stop_yield_mm"] = round(stop_yield, 2)
         rotated = bool(tilt >= target and not blocked)
@@ -483,7 +298,7 @@ class InitialAdjustmentGrasp(Strategy):
         lift_mm: ``direct``: how far the hand rises with the object [mm].
         release: The table-lowering check.
         carry: ``dam``: bring the palm to the lifted object before the torque phase
-            (:class:`~robot.strategies.dither.PalmCarry`; ``None``: no).
+            (:class:`~robot.strategies.palm_carry.PalmCarry`; ``None``: no).
     """
 
     approach: ApproachParams
@@ -531,7 +346,7 @@ class InitialAdjustmentGrasp(Strategy):
                               **kw)  # type: ignore[arg-type]
             return
         if self.then == "regrasping":
-            _, _, stops = _roles(driver)
+            _, _, stops = adjustment_roles(driver)
             with log.phase(driver, "swing"):
                 for i in stops:
                     a, d = tip_ad(driver, i)

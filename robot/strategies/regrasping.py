@@ -19,7 +19,7 @@ For an object too small for a fingertip to get under it (``d_robot < pi D_tip / 
 6. ``insert``: finger 0 moves in under the object until contact (Fig. 2.18(e)).
 7. C_2 only, the lifting motion that carries the object to the palm (the friction is too large
    for it to slide up the links). Default ``c2_lift="palm_carry"``: the palm is brought to the
-   object (:func:`robot.strategies.dither.carry_to_palm`, phases ``palm_descent`` /
+   object (:func:`robot.strategies.palm_carry.carry_to_palm`, phases ``palm_descent`` /
    ``cage_lift``): the hand slider comes down while every fingertip is kept where it is, so the
    object stays on the hooking and inserted tips and the fingers fold round it until the palm
    ON/OFF sensor reports its top; the caged object is then carried back up. That is the relative
@@ -52,8 +52,8 @@ from robot.strategies.base import (
     normalised_torques_Nm,
     wait_settled,
 )
-from robot.strategies.dither import PalmCarry, carry_to_palm
 from robot.strategies.finish import ReleaseCheck, check_tau_norm, table_down
+from robot.strategies.palm_carry import PalmCarry, carry_to_palm
 from robot.strategies.tips import (
     HeldObject,
     drive_tips,

@@ -30,7 +30,7 @@ def plan_kit(column: Any, hand: Any, /, *, plan: Any = None) -> Any:
     :func:`transfer.plan.make_plan` chooses for ``column`` (``plan``: an already made plan): the
     SPCM k_theta / delta_theta_p / ramp rate from the lift map, the constant-torque commands, the
     dither, and the palm-to-object motion after the DAM lift
-    (:class:`robot.strategies.dither.PalmCarry`: under large friction the object cannot slide up
+    (:class:`robot.strategies.palm_carry.PalmCarry`: under large friction the object cannot slide up
     the links to the palm, so the palm comes down to it; the envelope then closes from the palm
     outwards; when the object falls off the fingertips during that descent, the approach and the
     plain DAM start over).
@@ -38,8 +38,9 @@ def plan_kit(column: Any, hand: Any, /, *, plan: Any = None) -> Any:
     Raises:
         transfer.exceptions.Unreachable: the plan finds that the hand cannot envelop the object.
     """
-    from robot.strategies.dither import PalmCarry, SpcmRamp
+    from robot.strategies.dither import SpcmRamp
     from robot.strategies.ggs_executor import StrategyKit
+    from robot.strategies.palm_carry import PalmCarry
     from transfer.plan import make_plan
 
     plan = make_plan(column, hand) if plan is None else plan

@@ -13,7 +13,7 @@ from robot.exceptions import InvalidCommand
 from robot.mujoco_hand import MujocoHand
 from robot.simulate import SimOptions, run_strategy
 from robot.strategies.base import apply_torques, close_proximal_first, normalised_torques_Nm
-from robot.strategies.dither import TorqueDither, dither_torques
+from robot.strategies.palm_carry import TorqueDither, dither_torques
 from robot.success import object_pose
 from robot.sweeps.objects import SURFACE_MU, cell_strategy
 from transfer import Column, Hand, section_from_height

@@ -1,4 +1,4 @@
-"""The GGS's palm-to-object motion after the DAM lift (robot.strategies.dither.PalmCarry).
+"""The GGS's palm-to-object motion after the DAM lift (robot.strategies.palm_carry.PalmCarry).
 
 Under large friction (rubber, mu = 1.2) the lifted object sticks to the distal links and the
 plain DAM closes the fingers round it well below the palm; bringing the palm down to it first
@@ -11,9 +11,10 @@ from robot.exceptions import InvalidCommand
 from robot.simulate import SimOptions, simulate
 from robot.strategies.approach import ApproachParams
 from robot.strategies.base import PhaseLog
-from robot.strategies.dither import DitheredDam, PalmCarry, SpcmRamp, dam_after_contact
+from robot.strategies.dither import DitheredDam, SpcmRamp, dam_after_contact
 from robot.strategies.finish import ReleaseCheck
 from robot.strategies.ggs_executor import StrategyKit
+from robot.strategies.palm_carry import PalmCarry
 from robot.sweeps.objects import SURFACE_MU, cell_strategy
 from transfer.column import Column, section_from_height
 from transfer.hand import Hand

@@ -13,12 +13,12 @@ import pytest
 
 from robot.exceptions import InvalidCommand
 from robot.simulate import SimOptions, simulate
+from robot.strategies.adjust_geometry import wedge_distance_mm
 from robot.strategies.approach import ApproachParams, approach
 from robot.strategies.base import Strategy
 from robot.strategies.initial_adjustment import (
     AdjustmentMotion,
     initial_adjustment,
-    wedge_distance_mm,
 )
 from robot.success import object_pose
 from robot.sweeps.objects import SURFACE_MU, run_object_cell

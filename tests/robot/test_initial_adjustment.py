@@ -9,14 +9,13 @@ import pytest
 
 from robot.exceptions import InvalidCommand
 from robot.simulate import SimOptions, simulate
+from robot.strategies.adjust_geometry import max_advance_tilt_deg, tilt_for_advance_deg
 from robot.strategies.approach import ApproachParams, approach
 from robot.strategies.base import Strategy
 from robot.strategies.initial_adjustment import (
     AdjustmentMotion,
     InitialAdjustmentGrasp,
     initial_adjustment,
-    max_advance_tilt_deg,
-    tilt_for_advance_deg,
 )
 from robot.success import object_pose
 from transfer import Column, Hand, section_from_height
