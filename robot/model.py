@@ -19,9 +19,13 @@ that
   ``f{i}_j{j}_torque`` (jointactuatorfrc, the torque sensor).
 * ``object``: the column lying along y, as an exact convex prism mesh extruded from the section's
   vertices (a circle becomes a many-sided prism, or optionally a cylinder primitive), free joint.
-* contacts only through explicit ``<pair>`` elements, so every friction is exact (no max-rule):
-  links-object and palm-object with ``mu = column.mu``, links-table, object-table, palm-table,
-  distal links-palm. ``palm_contact`` is a contact sensor palm/object (``found``: ON/OFF); the
+* the contacts that carry the grasp are explicit ``<pair>`` elements, so every friction is exact
+  (no max-rule; MuJoCo does not generate a listed geom pair a second time): links-object and
+  palm-object with ``mu = column.mu``, links-table, object-table, palm-table, distal links-palm.
+  The geoms keep the default contype/conaffinity, so pairs not listed still collide dynamically
+  where they can meet: link 1 and link 3 of the same finger (adjacent links are parent and child,
+  filtered; fingers are 20 mm apart). ``transfer.envelope``'s ideal envelopes respect that
+  self-contact. ``palm_contact`` is a contact sensor palm/object (``found``: ON/OFF); the
   ``gt_*`` contact sensors (object-table, object-hand) are ground truth for the success judgement
   only, never for strategies.
 """

@@ -12,9 +12,18 @@ on a fixed object, Fig. 2.13(a)). An ideal envelope must be one the hand can rea
   whose lower face contains the finger base joints. As in the MuJoCo scene, the proximal link is
   exempt: its base joint sits on the palm's edge (the scene has no proximal-link/palm contact pair).
 
+* no link capsule comes closer than ``D_tip`` to a non-adjacent link of the same finger (link 3
+  vs link 1 of the three-link fingers, :func:`self_contact_distance`). The scene's geoms keep
+  MuJoCo's default collision filter (contype = conaffinity = 1, only parent-child bodies
+  excluded), so links that do not share a joint collide there: a closed 12 mm grasp reports
+  link 1 / link 3 contacts 1.35-3.9 mm deep. Adjacent links share a joint and never collide;
+  the fingers lie in planes 20 mm apart (> ``D_tip``), so links of different fingers never meet.
+
 For small objects closing round the object without the palm would put links 2-3 through the palm
 (8 mm cylinder: joint 3 2.4 mm above the palm face); with the palm the distal links stop on it and
-stand off the object, so the best reachable I_a grows as H shrinks. Hence the table
+stand off the object, so the best reachable I_a grows as H shrinks. Without the self-contact rule
+the best posture of a 6-18 mm object folded the distal link through the proximal one (12 mm
+circle: q = (124, 116, 149) deg, link 3 crossing link 1). Hence the table
 :data:`IDEAL_ENVELOPE_TABLE` of the largest feasible ideal I_a and I_b per shape and size over
 :func:`calibration_poses`, and :func:`default_thresholds` interpolates it.
 """
@@ -213,6 +222,33 @@ def box_segment_distance(
     return np.where(inside, 0.0, dist)
 
 
+def self_contact_pairs(n_links: int, /) -> tuple[tuple[int, int], ...]:
+    """Pairs (j, k) of 0-based links of one finger that collide in the MuJoCo scene: every pair
+    not sharing a joint (k >= j + 2; the scene filters parent-child bodies only). Three links:
+    ((0, 2),), link 1 vs link 3."""
+    return tuple((j, k) for j in range(n_links) for k in range(j + 2, n_links))
+
+
+def self_contact_distance(pts: np.ndarray, /) -> np.ndarray:
+    """Smallest centre-line distance between non-adjacent links of one finger [mm].
+
+    Args:
+        pts: (..., m + 1, 2) joint positions and fingertip of a finger [mm]
+            (:func:`transfer.kinematics.joint_positions`).
+
+    Returns:
+        (...) distance [mm]; ``inf`` for fingers of fewer than three links. The capsules (radius
+        ``D_tip / 2``) overlap where it is below ``D_tip``.
+    """
+    pts = np.asarray(pts, dtype=float)
+    out = np.full(pts.shape[:-2], np.inf)
+    for j, k in self_contact_pairs(pts.shape[-2] - 1):
+        d = segment_segment_distance(pts[..., j, :], pts[..., j + 1, :], pts[..., k, :],
+                                     pts[..., k + 1, :])
+        out = np.minimum(out, d)
+    return out
+
+
 # --------------------------------------------------------------------------- closing
 
 
@@ -228,13 +264,15 @@ def close_fingers(
     avoid_palm: bool = True,
     palm_thickness_mm: float = PALM_THICKNESS_MM,
 ) -> tuple[tuple[float, ...], ...]:
-    """Joint angles [rad] of every finger closed round a fixed object, palm and limits respected.
+    """Joint angles [rad] of every finger closed round a fixed object, palm, self-contact and
+    limits respected.
 
     Every finger is first closed link by link (:func:`_close_link_by_link`, palm ignored). If one
     of its links 2..m then enters the palm box (small objects: the distal links curl up through
-    the palm), the finger gets instead the reachable posture (joints in [0, ``q_max_deg``], no
-    link inside the object or the palm) with the smallest ``I_ai`` of eq. 2.2
-    (:func:`best_reachable_posture`): the best envelope the finger can make.
+    the palm) or its distal link meets its proximal one (:func:`self_contact_distance` below
+    ``D_tip``), the finger gets instead the reachable posture (joints in [0, ``q_max_deg``], no
+    link inside the object, the palm or another link of the finger) with the smallest ``I_ai`` of
+    eq. 2.2 (:func:`best_reachable_posture`): the best envelope the finger can make.
 
     Args:
         column: The object.
@@ -243,7 +281,8 @@ def close_fingers(
         z_palm_mm: Palm (base joint) height [mm].
         q_max_deg: Joint limit for every joint [deg].
         n_samples: Angle samples per joint before bisection.
-        avoid_palm: Keep links 2..m out of the palm (False: the palm is ignored).
+        avoid_palm: Replace an unreachable link-by-link posture (links in the palm or in each
+            other) by :func:`best_reachable_posture` (False: the plain link-by-link closing).
         palm_thickness_mm: Palm box thickness [mm].
     """
     if not (math.isfinite(q_max_deg) and q_max_deg > 0):
@@ -257,7 +296,9 @@ def close_fingers(
         q = _close_link_by_link(f, column, hand, object_pose, z_palm_mm, q_max_deg, n_samples)
         if avoid_palm:
             pts = joint_positions(f, np.asarray(q), z_palm_mm=z_palm_mm)
-            if float(box_segment_distance(pts[1:-1], pts[2:], *box).min()) < hand.r_tip_mm - 1e-9:
+            in_palm = float(box_segment_distance(pts[1:-1], pts[2:], *box).min())
+            if (in_palm < hand.r_tip_mm - 1e-9
+                    or float(self_contact_distance(pts)) < hand.d_tip_mm - 1e-9):
                 key = (f.link_lengths_mm, f.side, f.base_x_mm)
                 if key not in done:
                     done[key] = best_reachable_posture(
@@ -311,13 +352,14 @@ def _posture_scores(
     f: Finger, qs: np.ndarray, column: Column, hand: Hand, pose: ObjectPose, z_palm_mm: float,
     box: tuple[np.ndarray, np.ndarray],
 ) -> np.ndarray:
-    """I_ai (N,) of postures qs (N, m) [rad]; ``inf`` where a link enters the object or (links
-    2..m) the palm box."""
+    """I_ai (N,) of postures qs (N, m) [rad]; ``inf`` where a link enters the object, (links
+    2..m) the palm box or a non-adjacent link of the finger (:func:`self_contact_distance`)."""
     r, h = hand.r_tip_mm, column.h_object_mm
     pts = joint_positions(f, qs, z_palm_mm=z_palm_mm)
     d_obj = segment_section_distance(pts[:, :-1], pts[:, 1:], column.section, pose)
     d_palm = box_segment_distance(pts[:, 1:-1], pts[:, 2:], *box)
     ok = np.all(d_obj >= r - 1e-9, axis=-1) & np.all(d_palm >= r - 1e-9, axis=-1)
+    ok &= self_contact_distance(pts) >= 2 * r - 1e-9
     l_a = point_segment_distance(pose.p_xz, pts[:, :-1], pts[:, 1:]) - r
     i_ai = np.sum(np.abs(h / 2 - l_a), axis=-1) / h
     return np.where(ok, i_ai, np.inf)
@@ -339,7 +381,8 @@ def best_reachable_posture(
     """The finger posture with the smallest I_ai (eq. 2.2) among the reachable ones.
 
     Reachable: every joint in [0, ``q_max_deg``], no link capsule inside the object, links 2..m
-    not inside the palm box. Search: a grid of ``n_grid`` angles per joint, then a pattern search
+    not inside the palm box, no two non-adjacent links of the finger overlapping (the scene's
+    link 1 / link 3 contact). Search: a grid of ``n_grid`` angles per joint, then a pattern search
     (steps halved down to 1e-7 rad) from the ``n_starts`` best grid postures. Deterministic.
 
     Returns:

@@ -134,11 +134,14 @@ def test_required_contact_links_never_exceed_the_ideal_and_grow_with_size():
         heights = [h for h, _ in rows] + [7.0, 17.0, 40.0]
         need = {h: required_contact_links(shape, h) for h in sorted(heights)}
         for h, n in rows:
-            assert 1 <= need[h] <= min(2, n)  # never more than the ideal touches with
+            # never more than the ideal touches with, but at least one link (a finger must
+            # touch what it holds, even where the best-I_a posture touches with none)
+            assert 1 <= need[h] <= max(1, min(2, n))
         values = [need[h] for h in sorted(need)]
         assert values == sorted(values)  # a larger object is never judged more leniently
     assert required_contact_links("circle", 32.0) == 2  # the scoop rule for large objects
-    assert required_contact_links("circle", 12.0) == 1  # the ideal 12 mm envelope: one link
+    # the ideal 16 mm envelope touches with no link, so circles up to 16 mm need one
+    assert required_contact_links("circle", 12.0) == 1
     assert required_contact_links("polygon5", 12.0) == 2 and required_contact_links("circle") == 2
 
 

@@ -69,6 +69,9 @@ def test_no_ideal_posture_enters_the_palm_or_the_object(shape, h_mm, theta_deg, 
         links = _link_samples(joint_positions(f, np.asarray(q), z_palm_mm=0.0))
         # Links 2..m stay a link radius off the palm box (the proximal link is hinged on its edge).
         assert _box_distance(links[1:], lo, hi).min() >= R - 1e-6
+        # Link 3 stays a link diameter off link 1 (they collide in the scene).
+        d13 = np.linalg.norm(links[2][:, None, :] - links[0][None, :, :], axis=-1)
+        assert d13.min() >= 2 * R - 1e-3
         if col.section.vertices_mm() is None:  # and no link enters the cylinder
             assert np.linalg.norm(links - pose.p_xz, axis=-1).min() >= h_mm / 2 + R - 1e-6
         blind_links = _link_samples(joint_positions(f, np.asarray(qb), z_palm_mm=0.0))
@@ -98,7 +101,8 @@ def test_analytic_box_hand_envelope_is_unchanged():
 
 
 def _brute_force_best_i_a(col, pose, step_deg):
-    """Best I_a of finger 0 over a joint grid, feasibility by point sampling (independent)."""
+    """Best I_a of finger 0 over a joint grid, feasibility (object, palm, link 3 vs link 1) by
+    point sampling (independent)."""
     f = THESIS.fingers[0]
     ax = np.radians(np.arange(0.0, JOINT_LIMIT_DEG + 1e-9, step_deg))
     qs = np.stack(np.meshgrid(ax, ax, ax, indexing="ij"), axis=-1).reshape(-1, 3)
@@ -110,6 +114,11 @@ def _brute_force_best_i_a(col, pose, step_deg):
     ok = np.all(dist.min(axis=-1) >= h / 2 + R - 0.05, axis=-1)
     lo, hi = np.array([-22.0, 0.0]), np.array([22.0, PALM_THICKNESS_MM])
     ok &= _box_distance(samples[:, 1:], lo, hi).min(axis=(-1, -2)) >= R - 0.05
+    # link 3 stays a link diameter off link 1 (the scene's self-contact)
+    a, b = pts[:, None, 0, :], pts[:, None, 1, :]
+    s = np.clip(np.sum((samples[:, 2] - a) * (b - a), -1) / np.sum((b - a) ** 2, -1), 0.0, 1.0)
+    d13 = np.linalg.norm(samples[:, 2] - (a + s[..., None] * (b - a)), axis=-1)
+    ok &= d13.min(axis=-1) >= 2 * R - 0.05
     i_a = np.sum(np.abs(h / 2 - (dist.min(axis=-1) - R)), axis=-1) / h
     return float(i_a[ok].min())
 
