@@ -114,16 +114,23 @@ def test_rubber_cylinder_closed_from_the_palm_is_enveloped_more_tightly():
     assert good.I_a < bad.I_a - 0.03
 
 
-def test_dithered_closure_envelops_the_16mm_paper_circle_the_tip_friction_held_off():
+def test_dithered_closure_moves_the_links_onto_the_16mm_paper_circle():
     # without the dither the closure stalls with the tips on the object and links 1-2 of finger 0
-    # off it (I_a 1.28 > I_ae 1.15); the dither lets the fingers move on towards the torque
-    # equilibrium, which has link 1 on the object
+    # off it (I_a 1.28); the dither lets the fingers move on towards the torque equilibrium,
+    # which has link 1 on the object (I_a 0.81)
     stalled = _run("circle", 16.0, "paper", closure_dither=False)
-    assert stalled.I_b < 1.1 and not stalled.success
+    assert stalled.I_b < 1.1
     res = _run("circle", 16.0, "paper")
     assert res.success and res.outcome == "enveloped"
     assert res.I_a < stalled.I_a - 0.3
     assert res.notes["closure_dither_s"] == pytest.approx(1.0, abs=0.01)
+
+
+def test_dithered_closure_envelops_the_12mm_paper_hexagon_and_the_stalled_one_does_not():
+    stalled = _run("hexagon", 12.0, "paper", closure_dither=False)
+    assert stalled.I_b < 1.2 and not stalled.success
+    res = _run("hexagon", 12.0, "paper")
+    assert res.success and res.I_a < stalled.I_a - 0.5
 
 
 def test_tilted_triangle_stays_on_the_inserted_finger():
