@@ -70,7 +70,7 @@ class CompareOptions:
         methods: Which of :data:`METHODS` to run.
     """
 
-    max_sim_s: float = 30.0
+    max_sim_s: float = 60.0
     mass_kg: float = 0.04
     length_mm: float = 100.0
     retarget: RetargetOptions = field(default_factory=RetargetOptions)

@@ -12,7 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-MAX_SIM_S = 40.0
+MAX_SIM_S = 60.0
 RENDER_OBJECT = ("circle", 2.4, "paper")
 
 

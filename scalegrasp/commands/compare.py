@@ -28,8 +28,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="at most K trials per object class (default: all)")
     parser.add_argument("--hand", default=None, metavar="NAME|TOML",
                         help="hand: preset (thesis, thesis-ch2) or preset TOML (default: thesis)")
-    parser.add_argument("--max-sim-s", type=float, default=30.0,
-                        help="simulated-time limit per run [s] (30)")
+    parser.add_argument("--max-sim-s", type=float, default=60.0,
+                        help="simulated-time limit per run [s] (60)")
     parser.add_argument("--strategy", type=Path, default=None,
                         help="strategy JSON (from `scalegrasp transfer`) for strategy transfer "
                              "(default: derived from RESULTS itself)")
