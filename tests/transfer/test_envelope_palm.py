@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from envelope_oracle import brute_force_best_i_a
 
 from transfer.column import Column, section_from_height
 from transfer.envelope import (
@@ -100,27 +101,7 @@ def test_analytic_box_hand_envelope_is_unchanged():
     np.testing.assert_allclose(post.q_rad, [[math.pi / 2] * 2] * 2, atol=1e-6)
 
 
-def _brute_force_best_i_a(col, pose, step_deg):
-    """Best I_a of finger 0 over a joint grid, feasibility (object, palm, link 3 vs link 1) by
-    point sampling (independent)."""
-    f = THESIS.fingers[0]
-    ax = np.radians(np.arange(0.0, JOINT_LIMIT_DEG + 1e-9, step_deg))
-    qs = np.stack(np.meshgrid(ax, ax, ax, indexing="ij"), axis=-1).reshape(-1, 3)
-    pts = joint_positions(f, qs, z_palm_mm=0.0)
-    t = np.linspace(0.0, 1.0, 60)[None, None, :, None]
-    samples = pts[:, :-1, None, :] + t * (pts[:, 1:, None, :] - pts[:, :-1, None, :])
-    dist = np.linalg.norm(samples - pose.p_xz, axis=-1)  # (N, 3, 60)
-    h = col.h_object_mm
-    ok = np.all(dist.min(axis=-1) >= h / 2 + R - 0.05, axis=-1)
-    lo, hi = np.array([-22.0, 0.0]), np.array([22.0, PALM_THICKNESS_MM])
-    ok &= _box_distance(samples[:, 1:], lo, hi).min(axis=(-1, -2)) >= R - 0.05
-    # link 3 stays a link diameter off link 1 (the scene's self-contact)
-    a, b = pts[:, None, 0, :], pts[:, None, 1, :]
-    s = np.clip(np.sum((samples[:, 2] - a) * (b - a), -1) / np.sum((b - a) ** 2, -1), 0.0, 1.0)
-    d13 = np.linalg.norm(samples[:, 2] - (a + s[..., None] * (b - a)), axis=-1)
-    ok &= d13.min(axis=-1) >= 2 * R - 0.05
-    i_a = np.sum(np.abs(h / 2 - (dist.min(axis=-1) - R)), axis=-1) / h
-    return float(i_a[ok].min())
+
 
 
 def test_small_cylinder_ideal_is_the_best_reachable_envelope():
@@ -130,7 +111,7 @@ def test_small_cylinder_ideal_is_the_best_reachable_envelope():
     si = success_indices(post, pose, col, THESIS)
     # As good as an independent 5 deg grid search, up to what its tolerance of 0.05 mm of
     # penetration buys (a few 0.05 mm / H per link) ...
-    assert si.I_a <= _brute_force_best_i_a(col, pose, 5.0) + 0.01
+    assert si.I_a <= brute_force_best_i_a(col, pose, 5.0) + 0.01
     # ... and, with the palm in the way, no perfect envelope: I_a > 0.75 (the old I_ae).
     assert si.I_a > ENVELOPE_THRESHOLDS["circle"][0]
     assert si.I_b == pytest.approx(1.0)

@@ -4,13 +4,13 @@ import math
 
 import numpy as np
 import pytest
+from envelope_oracle import brute_force_best_i_a
 
 from transfer.column import Column, section_from_height
 from transfer.envelope import (
     IDEAL_CONTACT_LINKS,
     IDEAL_ENVELOPE_TABLE,
     JOINT_LIMIT_DEG,
-    PALM_THICKNESS_MM,
     close_fingers,
     ideal_contact_links,
     ideal_envelope_extremes,
@@ -149,32 +149,6 @@ def test_the_scene_collides_exactly_the_self_contact_pairs():
     assert seen_overlap >= 3 and seen_clear >= 3
 
 
-def _brute_force_best_i_a(col, pose, step_deg, *, self_contact):
-    """Best I_a of finger 0 over a joint grid; object, palm and self-contact by point sampling
-    (independent of the search's exact distances)."""
-    f = THESIS.fingers[0]
-    ax = np.radians(np.arange(0.0, JOINT_LIMIT_DEG + 1e-9, step_deg))
-    qs = np.stack(np.meshgrid(ax, ax, ax, indexing="ij"), axis=-1).reshape(-1, 3)
-    pts = joint_positions(f, qs, z_palm_mm=0.0)
-    t = np.linspace(0.0, 1.0, 60)[None, None, :, None]
-    samples = pts[:, :-1, None, :] + t * (pts[:, 1:, None, :] - pts[:, :-1, None, :])
-    dist = np.linalg.norm(samples - pose.p_xz, axis=-1)  # (N, 3, 60)
-    h = col.h_object_mm
-    ok = np.all(dist.min(axis=-1) >= h / 2 + R - 0.05, axis=-1)
-    lo, hi = np.array([-22.0, 0.0]), np.array([22.0, PALM_THICKNESS_MM])
-    clamp = np.linalg.norm(np.maximum(np.maximum(lo - samples[:, 1:], 0.0),
-                                      samples[:, 1:] - hi), axis=-1)
-    ok &= clamp.min(axis=(-1, -2)) >= R - 0.05
-    if self_contact:
-        # link-3 samples against link 1 (point to segment by projection)
-        a, b = pts[:, None, 0, :], pts[:, None, 1, :]
-        p = samples[:, 2]
-        s = np.clip(np.sum((p - a) * (b - a), -1) / np.sum((b - a) ** 2, -1), 0.0, 1.0)
-        d13 = np.linalg.norm(p - (a + s[..., None] * (b - a)), axis=-1).min(axis=-1)
-        ok &= d13 >= 2 * R - 0.05
-    i_a = np.sum(np.abs(h / 2 - (dist.min(axis=-1) - R)), axis=-1) / h
-    return float(i_a[ok].min())
-
 
 @pytest.mark.parametrize("h_mm", [12.0, 16.0])
 def test_small_cylinder_ideal_is_the_best_self_contact_free_envelope(h_mm):
@@ -185,8 +159,8 @@ def test_small_cylinder_ideal_is_the_best_self_contact_free_envelope(h_mm):
         pts = joint_positions(f, np.asarray(qf), z_palm_mm=0.0)
         assert float(self_contact_distance(pts)) >= THESIS.d_tip_mm - 1e-6
     si = success_indices(HandPosture(q, 0.0), pose, col, THESIS)
-    free = _brute_force_best_i_a(col, pose, 5.0, self_contact=True)
-    blind = _brute_force_best_i_a(col, pose, 5.0, self_contact=False)
+    free = brute_force_best_i_a(col, pose, 5.0, self_contact=True)
+    blind = brute_force_best_i_a(col, pose, 5.0, self_contact=False)
     # As good as an independent 5 deg grid search with the self-contact (up to its 0.05 mm
     # tolerance) ...
     assert si.I_a <= free + 0.01
