@@ -267,7 +267,8 @@ class SPCMParams:
         delta_theta_p_deg: Total turn of the position-controlled joints [deg].
         theta_p_start_deg: Where the ramp starts [deg].
         ramp_rate_deg_per_s: Ramp speed [deg/s].
-        region: "sufficient" (eq. 4.17) or "csm" (Sec. 4.2.3) - the region the choice lies in.
+        region: "sufficient" (eq. 4.17) or "csm" (Sec. 4.2.3) - the region the choice lies in;
+            "override" for values a user set (``sweep objects --delta-theta-p-deg``).
         clearance: Normalised distance of the choice from the region boundary [-].
         margin_met: clearance >= the requested margin.
     """

@@ -53,12 +53,24 @@ def plan_kit(column: Any, hand: Any, /, *, plan: Any = None) -> Any:
                        dither=plan.dither, carry=PalmCarry())
 
 
-def cell_strategy(column: Any, hand: Any, strategy: str, /) -> tuple[str, Any, dict[str, Any]]:
+def cell_strategy(
+    column: Any,
+    hand: Any,
+    strategy: str,
+    /,
+    *,
+    k_theta_Nm_per_rad: float | None = None,
+    delta_theta_p_deg: float | None = None,
+) -> tuple[str, Any, dict[str, Any]]:
     """The strategy a cell runs, with the parameters :func:`transfer.plan.make_plan` chooses for
     ``column``: SPCM k_theta / delta_theta_p / ramp rate from the lift map, the constant-torque
     commands, the dither. ``strategy`` ``dam`` runs the DAM alone (no initial adjustment, no
     dither; Fig. 5.1), ``ggs`` the plan's GGS branch (Fig. 5.5) through :func:`plan_kit` (with
     the palm-to-object motion after the DAM lift and the palm-outwards closure).
+
+    ``k_theta_Nm_per_rad`` / ``delta_theta_p_deg`` replace the plan's SPCM choice (e.g. the
+    thesis' experimental ramp 15 -> 80 deg, Sec. 4.3: ``delta_theta_p_deg=65``); the row's
+    ``spcm_region`` is then ``override``.
 
     Returns:
         (chosen strategy name, the runnable strategy, plan values for the frame row).
@@ -70,7 +82,8 @@ def cell_strategy(column: Any, hand: Any, strategy: str, /) -> tuple[str, Any, d
     from robot.strategies.dam import DamGrasp
     from transfer.plan import make_plan
 
-    plan = make_plan(column, hand)
+    plan = _with_spcm_override(make_plan(column, hand), hand, k_theta_Nm_per_rad,
+                               delta_theta_p_deg)
     tau_norm = tuple(float(v) for v in plan.torque.normalized)
     info: dict[str, Any] = {"tau_norm": "/".join(f"{v:g}" for v in tau_norm)}
     sp = plan.spcm
@@ -88,6 +101,46 @@ def cell_strategy(column: Any, hand: Any, strategy: str, /) -> tuple[str, Any, d
     chosen = plan.strategies[0].name
     kit = plan_kit(column, hand, plan=plan)
     return chosen, kit.make(chosen, column.h_object_mm), info
+
+
+def _with_spcm_override(
+    plan: Any, hand: Any, k_theta: float | None, delta_theta_p: float | None, /
+) -> Any:
+    """``plan`` with its SPCM k_theta and/or delta_theta_p replaced (region ``override``); a
+    plan without an SPCM choice gets one from the strategy defaults (:class:`SpcmRamp`)."""
+    import dataclasses
+
+    from robot.strategies.dither import SpcmRamp
+    from transfer.ggs import SPCMParams
+
+    if k_theta is None and delta_theta_p is None:
+        return plan
+    sp = plan.spcm
+    if sp is None:
+        d = SpcmRamp()
+        sp = SPCMParams(k_theta_Nm_per_rad=d.k_theta_Nm_per_rad, k_theta_per_finger_Nm_per_rad=(),
+                        delta_theta_p_deg=d.delta_theta_p_deg, theta_p_start_deg=15.0,
+                        ramp_rate_deg_per_s=d.ramp_rate_deg_per_s, region="override",
+                        clearance=0.0, margin_met=False)
+    k = sp.k_theta_Nm_per_rad if k_theta is None else float(k_theta)
+    sp = dataclasses.replace(
+        sp, k_theta_Nm_per_rad=k,
+        k_theta_per_finger_Nm_per_rad=tuple(k * f.k_theta_scale for f in hand.fingers),
+        delta_theta_p_deg=sp.delta_theta_p_deg if delta_theta_p is None else float(delta_theta_p),
+        region="override", clearance=0.0, margin_met=False)
+    return dataclasses.replace(plan, spcm=sp)
+
+
+def check_spcm_override(k_theta: float | None, delta_theta_p: float | None, /) -> None:
+    """Raise :class:`InvalidCommand` for an SPCM override the DAM would refuse."""
+    if k_theta is not None and not (isinstance(k_theta, (int, float)) and math.isfinite(k_theta)
+                                    and k_theta > 0):
+        raise InvalidCommand(f"`k_theta_Nm_per_rad` must be a positive number, got {k_theta!r}")
+    if delta_theta_p is not None and not (isinstance(delta_theta_p, (int, float))
+                                          and math.isfinite(delta_theta_p)
+                                          and 0 < delta_theta_p <= 120):
+        raise InvalidCommand(
+            f"`delta_theta_p_deg` must be in (0, 120] deg, got {delta_theta_p!r}")
 
 
 def run_object_cell(task: dict[str, Any], /) -> dict[str, Any]:
@@ -115,7 +168,9 @@ def run_object_cell(task: dict[str, Any], /) -> dict[str, Any]:
         "d_robot": d_robot(column.circumference_mm, hand.l_r_mm), "seed": task.get("seed", 0),
     }
     try:
-        chosen, strategy, info = cell_strategy(column, hand, task["strategy"])
+        chosen, strategy, info = cell_strategy(
+            column, hand, task["strategy"], k_theta_Nm_per_rad=task.get("k_theta_Nm_per_rad"),
+            delta_theta_p_deg=task.get("delta_theta_p_deg"))
     except Unreachable:
         row.update(chosen="none", success=False, outcome="unreachable", status="ok",
                    I_a=float("nan"), I_b=float("nan"), lifted_in="", sim_time_s=0.0, wall_s=0.0)
@@ -140,6 +195,8 @@ def objects_sweep(
     seed: int = 0,
     mass_kg: float = 0.04,
     max_sim_s: float = 40.0,
+    k_theta_Nm_per_rad: float | None = None,
+    delta_theta_p_deg: float | None = None,
 ):  # noqa: ANN201 - pandas.DataFrame (imported lazily)
     """Success of ``strategy`` over shape x d_obj x surface (Fig. 5.1 / 5.5).
 
@@ -155,15 +212,20 @@ def objects_sweep(
         seed: Recorded in the frame (the simulation is deterministic).
         mass_kg: Object mass [kg].
         max_sim_s: Simulated-time limit per cell [s].
+        k_theta_Nm_per_rad: If given, every cell's SPCM k_theta [N m/rad] instead of the plan's.
+        delta_theta_p_deg: If given, every cell's SPCM ramp amplitude [deg] instead of the plan's
+            (the thesis' experiment, Sec. 4.3, turns the position-controlled joints 15 -> 80 deg:
+            65).
 
     Returns:
         DataFrame, one row per cell: strategy, shape, surface, mu, d_obj, h_object_mm, d_robot,
         seed, chosen, success, outcome, status, I_a, I_b, lifted_in (phases during which the
         object was off the table, ``+``-joined), sim_time_s, wall_s, and the plan's tau_norm,
-        k_theta_Nm_per_rad, delta_theta_p_deg, spcm_region.
+        k_theta_Nm_per_rad, delta_theta_p_deg, spcm_region (``override`` for an override).
 
     Raises:
-        InvalidCommand: unknown strategy / surface / shape, or a non-positive size.
+        InvalidCommand: unknown strategy / surface / shape, a non-positive size or mass, or an
+            invalid override.
     """
     import pandas as pd
 
@@ -182,9 +244,13 @@ def objects_sweep(
     for d in d_obj:
         if not (math.isfinite(d) and d > 0):
             raise InvalidCommand(f"`d_obj` values must be positive, got {list(d_obj)}")
+    if not (math.isfinite(mass_kg) and mass_kg > 0):
+        raise InvalidCommand(f"`mass_kg` must be positive, got {mass_kg!r}")
+    check_spcm_override(k_theta_Nm_per_rad, delta_theta_p_deg)
     tasks = [
         {"strategy": strategy, "shape": sh, "surface": su, "mu": SURFACE_MU[su], "d_obj": float(d),
-         "mass_kg": mass_kg, "max_sim_s": max_sim_s, "seed": seed}
+         "mass_kg": mass_kg, "max_sim_s": max_sim_s, "seed": seed,
+         "k_theta_Nm_per_rad": k_theta_Nm_per_rad, "delta_theta_p_deg": delta_theta_p_deg}
         for su in surfaces for sh in shapes for d in d_obj
     ]
     rows = list(map(run_object_cell, tasks)) if map_fn is None else list(

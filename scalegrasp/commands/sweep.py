@@ -62,6 +62,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     ob = sub.add_parser("objects", help="DAM / GGS over shapes, sizes, surfaces (Fig. 5.1/5.5)",
                         description="DAM / GGS over shapes, sizes, surfaces (Fig. 5.1/5.5)")
     ob.add_argument("--strategy", required=True, help="dam | ggs")
+    ob.add_argument("--shapes", nargs="+", default=None, metavar="SHAPE",
+                    help="cross-sections (default: circle hexagon rectangle triangle)")
+    ob.add_argument("--d-obj", type=float, nargs="+", default=None, metavar="D",
+                    help="sizes H_object / D_tip (default: 0.8 1.2 1.6 2.4 3.2)")
+    ob.add_argument("--surfaces", nargs="+", default=None, metavar="SURFACE",
+                    help="paper (mu 0.4) | rubber (mu 1.2) (default: both)")
+    ob.add_argument("--mass-kg", type=float, default=0.04, help="object mass [kg] (0.04)")
+    ob.add_argument("--k-theta-Nm-per-rad", type=float, default=None, metavar="K",
+                    help="SPCM k_theta for every cell [N m/rad] (default: the plan's, per object)")
+    ob.add_argument("--delta-theta-p-deg", type=float, default=None, metavar="D",
+                    help="SPCM ramp amplitude for every cell [deg] (default: the plan's, per "
+                         "object; the thesis' experiment turns 15 -> 80 deg: 65)")
     _common(ob)
 
 
@@ -83,6 +95,16 @@ def _map_fn(
 
 def _sim_kw(args: argparse.Namespace) -> dict[str, float]:
     return {} if args.max_sim_s is None else {"max_sim_s": args.max_sim_s}
+
+
+def _objects_title(args: argparse.Namespace) -> str | None:
+    """Figure title naming an SPCM override (None: the plot's default title)."""
+    parts = [f"{name} = {v:g} {unit}" for name, v, unit in (
+        ("k_theta", args.k_theta_Nm_per_rad, "N m/rad"),
+        ("delta_theta_p", args.delta_theta_p_deg, "deg")) if v is not None]
+    if not parts:
+        return None
+    return f"{args.strategy.upper()}, SPCM {', '.join(parts)} in every cell"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -131,9 +153,14 @@ def _run(args: argparse.Namespace, map_fn: Callable[[Callable[[Any], Any], list]
                 raise ScalegraspError(
                     f"`sweep objects` needs robot.sweeps.objects, which is not available ({exc})"
                 ) from exc
-            frame = objects_sweep(args.strategy, map_fn=map_fn, **_sim_kw(args))
+            grid = {k: tuple(v) for k, v in (("shapes", args.shapes), ("d_obj", args.d_obj),
+                                              ("surfaces", args.surfaces)) if v is not None}
+            frame = objects_sweep(
+                args.strategy, map_fn=map_fn, mass_kg=args.mass_kg,
+                k_theta_Nm_per_rad=args.k_theta_Nm_per_rad,
+                delta_theta_p_deg=args.delta_theta_p_deg, **grid, **_sim_kw(args))
             write_csv(args.csv, frame)
-            write_with(args.out, lambda p: plot_objects(frame, p))
+            write_with(args.out, lambda p: plot_objects(frame, p, title=_objects_title(args)))
     except SweepError as exc:
         raise ScalegraspError(str(exc)) from exc
     return 0

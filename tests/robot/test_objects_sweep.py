@@ -3,7 +3,8 @@
 import pytest
 
 from robot.exceptions import InvalidCommand
-from robot.sweeps.objects import SURFACE_MU, objects_sweep, plot_objects
+from robot.strategies.dam import DamGrasp
+from robot.sweeps.objects import SURFACE_MU, cell_strategy, objects_sweep, plot_objects
 from transfer.column import Circle, Column
 from transfer.hand import Hand
 from transfer.plan import make_plan
@@ -56,3 +57,34 @@ def test_bad_arguments():
         objects_sweep("dam", surfaces=("glass",))
     with pytest.raises(InvalidCommand, match="shape"):
         objects_sweep("dam", shapes=("blob",))
+    with pytest.raises(InvalidCommand, match="delta_theta_p_deg"):
+        objects_sweep("dam", delta_theta_p_deg=0.0)
+    with pytest.raises(InvalidCommand, match="k_theta_Nm_per_rad"):
+        objects_sweep("dam", k_theta_Nm_per_rad=-1.0)
+    with pytest.raises(InvalidCommand, match="mass_kg"):
+        objects_sweep("dam", mass_kg=0.0)
+
+
+def test_spcm_override_replaces_the_plan_choice_and_keeps_the_rest():
+    """``delta_theta_p_deg`` / ``k_theta_Nm_per_rad`` replace the lift map's SPCM choice in the
+    strategy a cell runs (DAM and the GGS's DAM ramp); torques and everything else stay the
+    plan's."""
+    hand = Hand.thesis()
+    col = Column.from_mu(Circle(16.0), SURFACE_MU["paper"], mass_kg=0.04)
+    plan = make_plan(col, hand)
+    assert plan.spcm.delta_theta_p_deg != 65.0
+    _, dam, info = cell_strategy(col, hand, "dam", delta_theta_p_deg=65.0)
+    assert isinstance(dam, DamGrasp)
+    assert dam.delta_theta_p_deg == 65.0
+    assert dam.k_theta_Nm_per_rad == pytest.approx(plan.spcm.k_theta_Nm_per_rad)
+    assert dam.ramp_rate_deg_per_s == plan.spcm.ramp_rate_deg_per_s
+    assert info["spcm_region"] == "override" and info["delta_theta_p_deg"] == 65.0
+    _, dam_k, info_k = cell_strategy(col, hand, "dam", k_theta_Nm_per_rad=0.5)
+    assert dam_k.k_theta_Nm_per_rad == 0.5
+    assert dam_k.delta_theta_p_deg == plan.spcm.delta_theta_p_deg
+    _, ggs, _ = cell_strategy(col, hand, "ggs", delta_theta_p_deg=65.0)
+    ramps = [v for v in vars(ggs).values() if hasattr(v, "delta_theta_p_deg")]
+    assert ramps and all(r.delta_theta_p_deg == 65.0 for r in ramps)
+    _, plain, info_plain = cell_strategy(col, hand, "dam")
+    assert plain.delta_theta_p_deg == plan.spcm.delta_theta_p_deg
+    assert info_plain["spcm_region"] == plan.spcm.region

@@ -52,3 +52,24 @@ def test_spcm_cli_writes_the_columns(tmp_path):
     assert code == 0
     frame = pd.read_csv(csv)
     assert {"k_theta_Nm_per_rad", "delta_theta_p_deg", "lifted", "success"} <= set(frame.columns)
+
+
+def test_objects_cli_subset_and_spcm_override(tmp_path, capsys):
+    """``sweep objects`` runs a chosen subset of the grid, and ``--delta-theta-p-deg`` reaches
+    every cell (recorded in the CSV as region ``override``); a bad override is a user error."""
+    csv = tmp_path / "o.csv"
+    code = main(["sweep", "objects", "--strategy", "dam", "--shapes", "circle", "--d-obj", "3.2",
+                 "--surfaces", "paper", "--delta-theta-p-deg", "65", "--workers", "1",
+                 "--no-progress", "--csv", str(csv), "--out", str(tmp_path / "o.png")])
+    assert code == 0
+    frame = pd.read_csv(csv)
+    assert len(frame) == 1
+    row = frame.loc[0]
+    assert (row["shape"], row["surface"], row["d_obj"]) == ("circle", "paper", 3.2)
+    assert row["delta_theta_p_deg"] == 65.0 and row["spcm_region"] == "override"
+    assert (tmp_path / "o.png").stat().st_size > 1000
+    code = main(["sweep", "objects", "--strategy", "dam", "--delta-theta-p-deg", "500",
+                 "--workers", "1", "--no-progress", "--csv", str(tmp_path / "b.csv"),
+                 "--out", str(tmp_path / "b.png")])
+    assert code == 2 and "delta_theta_p_deg" in capsys.readouterr().err
+    assert not (tmp_path / "b.csv").exists()
