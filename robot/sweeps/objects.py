@@ -24,6 +24,36 @@ DEFAULT_D_OBJ: tuple[float, ...] = (0.8, 1.2, 1.6, 2.4, 3.2)
 
 MapFn = Callable[[Callable[[dict[str, Any]], dict[str, Any]], list], list]
 
+#: Fig. 5.1 in the dissertation's words (Sec. 5.1): "The robot hand can grasp the following
+#: objects; a circular object whose d_obj is larger than 0.7, a hexagonal object whose d_obj is
+#: larger than 0.9, and a rectangular object whose d_obj is larger than 1.2", and triangles not at
+#: all. The text gives one set for both surfaces. Reference data for comparison only; nothing in a
+#: run reads it.
+FIG_5_1_MIN_D_OBJ: dict[str, float] = {"circle": 0.7, "hexagon": 0.9, "rectangle": 1.2}
+
+
+def fig51_expected(shape: str, d_obj: float, /) -> bool:
+    """Whether Fig. 5.1's text says the DAM grasps ``shape`` at ``d_obj`` (``square`` =
+    ``rectangle``; a triangle never).
+
+    Raises:
+        InvalidCommand: a shape the figure does not have.
+    """
+    key = "rectangle" if shape == "square" else shape
+    if key == "triangle":
+        return False
+    if key not in FIG_5_1_MIN_D_OBJ:
+        raise InvalidCommand(f"Fig. 5.1 has no shape {shape!r}; it has circle, hexagon, "
+                             f"rectangle, triangle")
+    return float(d_obj) > FIG_5_1_MIN_D_OBJ[key]
+
+
+def fig51_agreement(frame: Any, /) -> tuple[int, int]:
+    """(cells whose ``success`` matches :func:`fig51_expected`, cells) of an objects frame."""
+    hits = sum(bool(row.success) == fig51_expected(row.shape, row.d_obj)
+               for row in frame[["shape", "d_obj", "success"]].itertuples(index=False))
+    return int(hits), len(frame)
+
 
 def plan_kit(column: Any, hand: Any, /, *, plan: Any = None) -> Any:
     """The :class:`~robot.strategies.ggs_executor.StrategyKit` with the parameters
@@ -258,10 +288,14 @@ def objects_sweep(
     return pd.DataFrame(rows)
 
 
-def plot_objects(frame: Any, path: str | Path, /, *, title: str | None = None) -> Path:
+def plot_objects(
+    frame: Any, path: str | Path, /, *, title: str | None = None, thesis: bool | None = None
+) -> Path:
     """Fig. 5.1 / 5.5 style: shape on x, d_obj on y, O = success, x = failure (a red triangle
     when the DAM itself lifted the object, column ``lifted_in``, but no envelope followed); one
-    panel per surface. Returns the written path."""
+    panel per surface. With ``thesis`` (default: when every row is a ``dam`` row) each shape gets
+    Fig. 5.1's stated size limit (:data:`FIG_5_1_MIN_D_OBJ`, dashed) and each panel the count of
+    cells that agree with it. Returns the written path."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -273,6 +307,9 @@ def plot_objects(frame: Any, path: str | Path, /, *, title: str | None = None) -
     missing = need - set(frame.columns)
     if missing:
         raise InvalidCommand(f"objects frame lacks columns {sorted(missing)}")
+    if thesis is None:
+        thesis = "strategy" in frame.columns and len(frame) > 0 and bool(
+            (frame["strategy"] == "dam").all())
     surfaces = list(dict.fromkeys(frame["surface"]))
     shapes = [s for s in DEFAULT_SHAPES if s in set(frame["shape"])]
     shapes += [s for s in dict.fromkeys(frame["shape"]) if s not in shapes]
@@ -298,7 +335,12 @@ def plot_objects(frame: Any, path: str | Path, /, *, title: str | None = None) -
                        label="failure" if k == 0 else None)
         ax.set_xticks(range(len(shapes)), shapes)
         ax.set_xlim(-0.5, len(shapes) - 0.5)
-        ax.set_title(f"{surface} (mu = {SURFACE_MU.get(surface, float('nan')):.1f})")
+        head = f"{surface} (mu = {SURFACE_MU.get(surface, float('nan')):.1f})"
+        if thesis:
+            _draw_fig51_limits(ax, shapes)
+            hits, n = fig51_agreement(sub)
+            head += f"\n{hits} / {n} cells as Fig. 5.1 states"
+        ax.set_title(head, fontsize=10)
         ax.set_xlabel("shape")
         ax.grid(True, axis="y", alpha=0.3)
     axes[0][0].set_ylabel("d_obj = H_object / D_tip")
@@ -318,3 +360,18 @@ def plot_objects(frame: Any, path: str | Path, /, *, title: str | None = None) -
         fig.savefig(tmp, format=out.suffix.lstrip(".") or "png", dpi=120)
     plt.close(fig)
     return out
+
+
+def _draw_fig51_limits(ax: Any, shapes: Sequence[str], /) -> None:
+    """Fig. 5.1's stated size limit per shape: a dashed bar (succeeds above it) or "never"."""
+    first = True
+    for k, shape in enumerate(shapes):
+        key = "rectangle" if shape == "square" else shape
+        if key in FIG_5_1_MIN_D_OBJ:
+            ax.plot([k - 0.35, k + 0.35], [FIG_5_1_MIN_D_OBJ[key]] * 2, ls="--", c="0.45", lw=1.2,
+                    label="Fig. 5.1: succeeds above" if first else None)
+            first = False
+        elif key == "triangle":
+            ax.annotate("Fig. 5.1: never", (k, 0.0), xycoords=("data", "axes fraction"),
+                        xytext=(0, 4), textcoords="offset points", ha="center", fontsize=7,
+                        color="0.35")

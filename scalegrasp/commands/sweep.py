@@ -107,6 +107,17 @@ def _objects_title(args: argparse.Namespace) -> str | None:
     return f"{args.strategy.upper()}, SPCM {', '.join(parts)} in every cell"
 
 
+def _objects_summary(strategy: str, frame: Any) -> str:
+    """One line: cells grasped, and for the DAM how many agree with Fig. 5.1's stated limits."""
+    from robot.sweeps.objects import fig51_agreement
+
+    line = f"sweep objects ({strategy}): {int(frame['success'].sum())} / {len(frame)} grasped"
+    if strategy == "dam" and len(frame):
+        hits, n = fig51_agreement(frame)
+        line += f"; {hits} / {n} cells as Fig. 5.1 states"
+    return line
+
+
 def run(args: argparse.Namespace) -> int:
     from scalegrasp.cluster import executor_for
 
@@ -161,6 +172,7 @@ def _run(args: argparse.Namespace, map_fn: Callable[[Callable[[Any], Any], list]
                 delta_theta_p_deg=args.delta_theta_p_deg, **grid, **_sim_kw(args))
             write_csv(args.csv, frame)
             write_with(args.out, lambda p: plot_objects(frame, p, title=_objects_title(args)))
+            print(_objects_summary(args.strategy, frame))
     except SweepError as exc:
         raise ScalegraspError(str(exc)) from exc
     return 0

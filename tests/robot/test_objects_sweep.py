@@ -1,10 +1,18 @@
 """Shape x size x surface sweeps (Fig. 5.1 / 5.5) on a tiny grid."""
 
+import pandas as pd
 import pytest
 
 from robot.exceptions import InvalidCommand
 from robot.strategies.dam import DamGrasp
-from robot.sweeps.objects import SURFACE_MU, cell_strategy, objects_sweep, plot_objects
+from robot.sweeps.objects import (
+    SURFACE_MU,
+    cell_strategy,
+    fig51_agreement,
+    fig51_expected,
+    objects_sweep,
+    plot_objects,
+)
 from transfer.column import Circle, Column
 from transfer.hand import Hand
 from transfer.plan import make_plan
@@ -88,3 +96,20 @@ def test_spcm_override_replaces_the_plan_choice_and_keeps_the_rest():
     _, plain, info_plain = cell_strategy(col, hand, "dam")
     assert plain.delta_theta_p_deg == plan.spcm.delta_theta_p_deg
     assert info_plain["spcm_region"] == plan.spcm.region
+
+
+def test_fig51_reference_follows_the_thesis_text():
+    """Sec. 5.1: circles above d_obj 0.7, hexagons above 0.9, rectangles above 1.2, never a
+    triangle ("larger than": the limit itself fails)."""
+    assert fig51_expected("circle", 0.8) and not fig51_expected("circle", 0.7)
+    assert not fig51_expected("hexagon", 0.8) and fig51_expected("hexagon", 1.2)
+    assert not fig51_expected("rectangle", 1.2) and fig51_expected("square", 1.6)
+    assert not any(fig51_expected("triangle", d) for d in (0.8, 1.6, 3.2, 10.0))
+    with pytest.raises(InvalidCommand, match="no shape"):
+        fig51_expected("star", 1.0)
+    frame = pd.DataFrame({"shape": ["circle", "rectangle", "triangle", "hexagon"],
+                          "d_obj": [0.8, 0.8, 3.2, 2.4], "success": [True, True, False, False],
+                          "surface": "paper", "strategy": "dam"})
+    # circle 0.8 grasped (as stated), rectangle 0.8 grasped (stated: fails), triangle failed
+    # (as stated), hexagon 2.4 failed (stated: grasped)
+    assert fig51_agreement(frame) == (2, 4)

@@ -68,6 +68,8 @@ def test_objects_cli_subset_and_spcm_override(tmp_path, capsys):
     assert (row["shape"], row["surface"], row["d_obj"]) == ("circle", "paper", 3.2)
     assert row["delta_theta_p_deg"] == 65.0 and row["spcm_region"] == "override"
     assert (tmp_path / "o.png").stat().st_size > 1000
+    out = capsys.readouterr().out
+    assert "sweep objects (dam):" in out and "/ 1 cells as Fig. 5.1 states" in out
     code = main(["sweep", "objects", "--strategy", "dam", "--delta-theta-p-deg", "500",
                  "--workers", "1", "--no-progress", "--csv", str(tmp_path / "b.csv"),
                  "--out", str(tmp_path / "b.png")])
