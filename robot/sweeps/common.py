@@ -75,6 +75,30 @@ def positive_axis(name: str, values: Sequence[float], /) -> list[float]:
     return out
 
 
+def sim_options(max_sim_s: float, timestep_s: float | None = None, /) -> Any:
+    """The :class:`~robot.simulate.SimOptions` of one cell: the time limit and, if given, the
+    integration step (default :class:`~robot.model.ModelOptions`' 1 ms).
+
+    Raises:
+        InvalidCommand: a step the scene refuses (> 5 ms, or too coarse for the contact time
+            constant) or one the 5 ms control period is not a whole multiple of.
+    """
+    from robot.model import ModelOptions
+    from robot.simulate import SimOptions
+
+    if timestep_s is None:
+        return SimOptions(max_sim_s=max_sim_s)
+    if isinstance(timestep_s, bool) or not (isinstance(timestep_s, int | float)
+                                            and math.isfinite(timestep_s) and timestep_s > 0):
+        raise InvalidCommand(f"`timestep_s` must be a positive number, got {timestep_s!r}")
+    opt = SimOptions(max_sim_s=max_sim_s, model=ModelOptions(timestep_s=float(timestep_s)))
+    ratio = opt.control_period_s / opt.model.timestep_s
+    if abs(ratio - round(ratio)) > 1e-6:
+        raise InvalidCommand(f"`timestep_s` must divide the {opt.control_period_s} s control "
+                             f"period, got {timestep_s!r}")
+    return opt
+
+
 def result_row(result: Any, /) -> dict[str, Any]:
     """The columns every sweep reports from a :class:`~robot.simulate.SimulationResult`."""
     return {

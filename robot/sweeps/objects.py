@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from robot.exceptions import InvalidCommand
+from robot.sweeps.common import sim_options
 
 SURFACE_MU: dict[str, float] = {"paper": 0.4, "rubber": 1.2}
 SWEEP_STRATEGIES: tuple[str, ...] = ("dam", "ggs")
@@ -182,7 +183,7 @@ def run_object_cell(task: dict[str, Any], /) -> dict[str, Any]:
     Returns:
         The frame row (``outcome`` ``unreachable`` when the plan rejects the object).
     """
-    from robot.simulate import SimOptions, simulate
+    from robot.simulate import simulate
     from transfer.column import Column, section_from_height
     from transfer.exceptions import Unreachable
     from transfer.geometry import d_robot
@@ -205,7 +206,8 @@ def run_object_cell(task: dict[str, Any], /) -> dict[str, Any]:
         row.update(chosen="none", success=False, outcome="unreachable", status="ok",
                    I_a=float("nan"), I_b=float("nan"), lifted_in="", sim_time_s=0.0, wall_s=0.0)
         return row
-    res = simulate(hand, column, strategy, options=SimOptions(max_sim_s=float(task["max_sim_s"])))
+    res = simulate(hand, column, strategy,
+                   options=sim_options(float(task["max_sim_s"]), task.get("timestep_s")))
     row.update(
         chosen=chosen, success=bool(res.success), outcome=res.outcome, status=res.status,
         I_a=res.I_a, I_b=res.I_b, lifted_in="+".join(res.lifted_in), sim_time_s=res.sim_time_s,
@@ -227,6 +229,7 @@ def objects_sweep(
     max_sim_s: float = 40.0,
     k_theta_Nm_per_rad: float | None = None,
     delta_theta_p_deg: float | None = None,
+    timestep_s: float | None = None,
 ):  # noqa: ANN201 - pandas.DataFrame (imported lazily)
     """Success of ``strategy`` over shape x d_obj x surface (Fig. 5.1 / 5.5).
 
@@ -246,6 +249,7 @@ def objects_sweep(
         delta_theta_p_deg: If given, every cell's SPCM ramp amplitude [deg] instead of the plan's
             (the thesis' experiment, Sec. 4.3, turns the position-controlled joints 15 -> 80 deg:
             65).
+        timestep_s: Integration step [s] (default the scene's 1 ms), e.g. to check convergence.
 
     Returns:
         DataFrame, one row per cell: strategy, shape, surface, mu, d_obj, h_object_mm, d_robot,
@@ -277,10 +281,12 @@ def objects_sweep(
     if not (math.isfinite(mass_kg) and mass_kg > 0):
         raise InvalidCommand(f"`mass_kg` must be positive, got {mass_kg!r}")
     check_spcm_override(k_theta_Nm_per_rad, delta_theta_p_deg)
+    sim_options(float(max_sim_s), timestep_s)  # refuse a bad step before any cell runs
     tasks = [
         {"strategy": strategy, "shape": sh, "surface": su, "mu": SURFACE_MU[su], "d_obj": float(d),
          "mass_kg": mass_kg, "max_sim_s": max_sim_s, "seed": seed,
-         "k_theta_Nm_per_rad": k_theta_Nm_per_rad, "delta_theta_p_deg": delta_theta_p_deg}
+         "k_theta_Nm_per_rad": k_theta_Nm_per_rad, "delta_theta_p_deg": delta_theta_p_deg,
+         "timestep_s": timestep_s}
         for su in surfaces for sh in shapes for d in d_obj
     ]
     rows = list(map(run_object_cell, tasks)) if map_fn is None else list(

@@ -21,7 +21,14 @@ from typing import Any
 import numpy as np
 
 from robot.exceptions import InvalidCommand
-from robot.sweeps.common import MapFn, check_grid, positive_axis, result_row, run_cells
+from robot.sweeps.common import (
+    MapFn,
+    check_grid,
+    positive_axis,
+    result_row,
+    run_cells,
+    sim_options,
+)
 
 COLUMNS: tuple[str, ...] = (
     "k_theta_Nm_per_rad", "delta_theta_p_deg", "lifted", "success", "outcome", "status", "I_a",
@@ -47,7 +54,7 @@ def column_for(alpha_deg: float, h_object_mm: float, mass_kg: float, /) -> Any:
 
 def run_spcm_cell(task: dict[str, Any], /) -> dict[str, Any]:
     """One cell (a picklable task over plain data)."""
-    from robot.simulate import SimOptions, simulate
+    from robot.simulate import simulate
     from robot.strategies.registry import make_strategy
     from transfer.hand import Hand
 
@@ -56,9 +63,8 @@ def run_spcm_cell(task: dict[str, Any], /) -> dict[str, Any]:
         "dam", column, k_theta_Nm_per_rad=task["k_theta_Nm_per_rad"],
         delta_theta_p_deg=task["delta_theta_p_deg"],
     )
-    result = simulate(
-        Hand.thesis(), column, strategy, options=SimOptions(max_sim_s=task["max_sim_s"])
-    )
+    result = simulate(Hand.thesis(), column, strategy,
+                      options=sim_options(task["max_sim_s"], task.get("timestep_s")))
     return {
         "k_theta_Nm_per_rad": task["k_theta_Nm_per_rad"],
         "delta_theta_p_deg": task["delta_theta_p_deg"],
@@ -77,6 +83,7 @@ def spcm_map(
     grid: int = 8,
     max_sim_s: float = 15.0,
     map_fn: MapFn | None = None,
+    timestep_s: float | None = None,
 ) -> Any:
     """Run the SPCM lift map.
 
@@ -88,6 +95,7 @@ def spcm_map(
         delta_theta_p_deg: delta_theta_p values [deg] (in (0, 120]); default :func:`default_axes`.
         grid: Cells per axis of the default axes.
         max_sim_s: Simulated-time limit per cell [s].
+        timestep_s: Integration step [s] (default the scene's 1 ms), e.g. to check convergence.
         map_fn: ``map_fn(fn, tasks) -> rows`` (default serial).
 
     Returns:
@@ -100,6 +108,7 @@ def spcm_map(
     for name, v in (("h_object_mm", h_object_mm), ("mass_kg", mass_kg), ("max_sim_s", max_sim_s)):
         if not (np.isfinite(v) and v > 0):
             raise InvalidCommand(f"`{name}` must be positive, got {v!r}")
+    sim_options(float(max_sim_s), timestep_s)  # refuse a bad step before any cell runs
     k_def, d_def = default_axes(grid)
     k = positive_axis("k_theta_Nm_per_rad", k_def if k_theta_Nm_per_rad is None
                       else k_theta_Nm_per_rad)
@@ -110,7 +119,7 @@ def spcm_map(
     tasks = [
         {"alpha_deg": float(alpha_deg), "h_object_mm": float(h_object_mm),
          "mass_kg": float(mass_kg), "max_sim_s": float(max_sim_s),
-         "k_theta_Nm_per_rad": kk, "delta_theta_p_deg": dd}
+         "k_theta_Nm_per_rad": kk, "delta_theta_p_deg": dd, "timestep_s": timestep_s}
         for dd in d for kk in k
     ]
     rows = run_cells(run_spcm_cell, tasks, map_fn)

@@ -18,7 +18,14 @@ from typing import Any
 import numpy as np
 
 from robot.exceptions import InvalidCommand
-from robot.sweeps.common import MapFn, check_grid, result_row, run_cells, scatter_outcomes
+from robot.sweeps.common import (
+    MapFn,
+    check_grid,
+    result_row,
+    run_cells,
+    scatter_outcomes,
+    sim_options,
+)
 
 TORQUE_MAP_STRATEGIES: tuple[str, ...] = ("sliding", "rolling")
 COLUMNS: tuple[str, ...] = (
@@ -37,7 +44,7 @@ def torque_axis(grid: int, tau_max: float, /) -> np.ndarray:
 
 def run_torque_cell(task: dict[str, Any], /) -> dict[str, Any]:
     """One cell (a picklable task over plain data): build the column and strategy, simulate."""
-    from robot.simulate import SimOptions, simulate
+    from robot.simulate import simulate
     from robot.strategies.registry import make_strategy
     from transfer.column import Column, section_from_height
     from transfer.presets import hand_from_dict
@@ -50,7 +57,8 @@ def run_torque_cell(task: dict[str, Any], /) -> dict[str, Any]:
         task["strategy"], column, tau_norm=(task["tau1_norm"], task["tau2_norm"])
     )
     hand = hand_from_dict(task["hand"], source="torque-map task")
-    result = simulate(hand, column, strategy, options=SimOptions(max_sim_s=task["max_sim_s"]))
+    result = simulate(hand, column, strategy,
+                      options=sim_options(task["max_sim_s"], task.get("timestep_s")))
     return {"tau1_norm": task["tau1_norm"], "tau2_norm": task["tau2_norm"], **result_row(result),
             "hand": hand.name}
 
@@ -67,6 +75,7 @@ def torque_map(
     max_sim_s: float = 15.0,
     map_fn: MapFn | None = None,
     hand: Any = None,
+    timestep_s: float | None = None,
 ) -> Any:
     """Run the torque map.
 
@@ -82,6 +91,7 @@ def torque_map(
         map_fn: ``map_fn(fn, tasks) -> rows`` (default serial).
         hand: :class:`transfer.hand.Hand` (default :meth:`~transfer.hand.Hand.thesis_ch2`, the
             Ch. 2 experimental hand of Fig. 2.15-2.17).
+        timestep_s: Integration step [s] (default the scene's 1 ms), e.g. to check convergence.
 
     Returns:
         ``pandas.DataFrame`` with :data:`COLUMNS`, one row per cell (tau2 outer, tau1 inner).
@@ -110,11 +120,13 @@ def torque_map(
     if not isinstance(hand, Hand):
         raise InvalidCommand(f"`hand` must be a transfer.hand.Hand, got {type(hand).__name__}")
     hand_d = hand_to_dict(hand)
+    sim_options(float(max_sim_s), timestep_s)  # refuse a bad step before any cell runs
     axis = torque_axis(grid, tau_max)
     tasks = [
         {"shape": shape, "h_object_mm": float(h_object_mm), "mu": float(mu),
          "mass_kg": float(mass_kg), "strategy": strategy, "max_sim_s": float(max_sim_s),
-         "tau1_norm": round(float(t1), 9), "tau2_norm": round(float(t2), 9), "hand": hand_d}
+         "tau1_norm": round(float(t1), 9), "tau2_norm": round(float(t2), 9), "hand": hand_d,
+         "timestep_s": timestep_s}
         for t2 in axis for t1 in axis
     ]
     rows = run_cells(run_torque_cell, tasks, map_fn)

@@ -28,6 +28,8 @@ def _common(p: argparse.ArgumentParser) -> None:
                    help="worker processes (default: number of CPUs)")
     p.add_argument("--max-sim-s", type=float, default=None,
                    help="simulated-time limit per cell [s]")
+    p.add_argument("--timestep-s", type=float, default=None,
+                   help="integration step [s] (default 0.001; e.g. 0.0005 to check convergence)")
     p.add_argument("--csv", required=True, help="output CSV (one row per cell)")
     p.add_argument("--out", required=True, help="output figure (.png)")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
@@ -94,7 +96,10 @@ def _map_fn(
 
 
 def _sim_kw(args: argparse.Namespace) -> dict[str, float]:
-    return {} if args.max_sim_s is None else {"max_sim_s": args.max_sim_s}
+    kw = {} if args.max_sim_s is None else {"max_sim_s": args.max_sim_s}
+    if args.timestep_s is not None:
+        kw["timestep_s"] = args.timestep_s
+    return kw
 
 
 def _objects_title(args: argparse.Namespace) -> str | None:
