@@ -163,15 +163,15 @@ def _with_spcm_override(
 
 
 def check_spcm_override(k_theta: float | None, delta_theta_p: float | None, /) -> None:
-    """Raise :class:`InvalidCommand` for an SPCM override the DAM would refuse."""
-    if k_theta is not None and not (isinstance(k_theta, (int, float)) and math.isfinite(k_theta)
-                                    and k_theta > 0):
-        raise InvalidCommand(f"`k_theta_Nm_per_rad` must be a positive number, got {k_theta!r}")
-    if delta_theta_p is not None and not (isinstance(delta_theta_p, (int, float))
-                                          and math.isfinite(delta_theta_p)
-                                          and 0 < delta_theta_p <= 120):
-        raise InvalidCommand(
-            f"`delta_theta_p_deg` must be in (0, 120] deg, got {delta_theta_p!r}")
+    """Raise :class:`InvalidCommand` for an SPCM override the DAM would refuse (the ramp's own
+    checks, :class:`~robot.strategies.dither.SpcmRamp`)."""
+    from robot.strategies.dither import SpcmRamp
+
+    if k_theta is None and delta_theta_p is None:
+        return
+    d = SpcmRamp()
+    SpcmRamp(k_theta_Nm_per_rad=d.k_theta_Nm_per_rad if k_theta is None else k_theta,
+             delta_theta_p_deg=d.delta_theta_p_deg if delta_theta_p is None else delta_theta_p)
 
 
 def run_object_cell(task: dict[str, Any], /) -> dict[str, Any]:
