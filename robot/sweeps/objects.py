@@ -178,7 +178,9 @@ def run_object_cell(task: dict[str, Any], /) -> dict[str, Any]:
     """Simulate one cell (plain-data in and out, picklable).
 
     Args:
-        task: ``strategy``, ``shape``, ``surface``, ``mu``, ``d_obj``, ``mass_kg``, ``max_sim_s``.
+        task: ``strategy``, ``shape``, ``surface``, ``mu``, ``d_obj``, ``mass_kg``, ``max_sim_s``;
+            optional ``k_theta_Nm_per_rad`` / ``delta_theta_p_deg`` (SPCM override) and
+            ``timestep_s`` (None: the defaults).
 
     Returns:
         The frame row (``outcome`` ``unreachable`` when the plan rejects the object).
