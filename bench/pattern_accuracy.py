@@ -134,7 +134,7 @@ def report(df: pd.DataFrame, source: str) -> None:
 
 def synthesize_dam(out_dir: Path, n: int, *, seed: int) -> Path:
     """A set of ``n`` extra DAM trials (small cylinders, noise levels cycled) for T_a statistics."""
-    from humanobs.io import write_csv
+    from scalegrasp_common.io import write_csv
     from humanobs.synth import MANIFEST_COLUMNS, TrialParams, write_trial
 
     rng = np.random.default_rng([seed, 77])

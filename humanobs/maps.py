@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from humanobs.exceptions import HumanobsError
-from humanobs.io import write_with
+from scalegrasp_common.io import write_with
 from humanobs.manifest import SURFACES
 from humanobs.objects import SHAPES
 from humanobs.patterns import PATTERNS

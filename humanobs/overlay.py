@@ -13,7 +13,7 @@ import cv2
 import numpy as np
 
 from humanobs.exceptions import HumanobsError, VideoError
-from humanobs.io import write_with
+from scalegrasp_common.io import write_with
 from humanobs.markers import MarkerTrack
 from humanobs.video import iter_frames, probe_video
 

@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from humanobs.exceptions import HumanobsError, MarkerInitError, VideoError
-from humanobs.io import write_csv, write_json, write_text, write_with
+from scalegrasp_common.io import write_csv, write_json, write_text, write_with
 from humanobs.kinematics import KinematicsOptions, compute_kinematics
 from humanobs.manifest import TrialRowError, TrialSpec
 from humanobs.markers import TrackerOptions, auto_init, read_markers_init, track_markers

@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 
 from humanobs.exceptions import HumanobsError
-from humanobs.io import write_with
+from scalegrasp_common.io import write_with
 from humanobs.markerset import DEFAULT_MARKER_SET, MarkerSet
 
 KINEMATICS_COLUMNS: tuple[str, ...] = (

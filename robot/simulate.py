@@ -95,7 +95,7 @@ class SimulationResult:
     lifted_in: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dictionary (NaN stays float; ``scalegrasp.io.write_json`` writes null)."""
+        """JSON-ready dictionary (NaN stays float; ``scalegrasp_common.io.write_json`` writes null)."""
         return {
             "strategy": self.strategy,
             "status": self.status,

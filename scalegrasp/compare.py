@@ -353,7 +353,7 @@ def compare(results_dir: str | Path, out_dir: str | Path, /, *, hand: Any = None
         ScalegraspError: no ``trials.csv``, a missing column, or no ok trial.
     """
     from scalegrasp.batch import TaskError, run_tasks
-    from scalegrasp.io import write_csv, write_with
+    from scalegrasp_common.io import write_csv, write_with
     from transfer.hand import Hand
 
     t0 = time.perf_counter()

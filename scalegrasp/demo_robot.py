@@ -76,7 +76,7 @@ def simulate_objects(lay: Any, objects: list[dict[str, Any]], plans: dict[str, d
     import pandas as pd
 
     from scalegrasp.batch import TaskError, run_tasks
-    from scalegrasp.io import write_csv, write_json
+    from scalegrasp_common.io import write_csv, write_json
     from scalegrasp.report_figures import plot_success_map, success_summary
 
     src = _source_hash()
@@ -150,7 +150,7 @@ def _render(lay: Any, frame: Any, plans: dict[str, Any], keys: dict[str, str],
     """Replay one successful grasp again with a video (same plan, deterministic) and keep
     frames at its phase starts."""
     from scalegrasp.batch import TaskError, run_tasks
-    from scalegrasp.io import write_json
+    from scalegrasp_common.io import write_json
 
     oid = render_choice(frame)
     if oid is None:
@@ -185,7 +185,7 @@ def _render(lay: Any, frame: Any, plans: dict[str, Any], keys: dict[str, str],
 
 
 def _frames(lay: Any, result: dict[str, Any], render_info: dict[str, Any]) -> None:
-    from scalegrasp.io import write_csv
+    from scalegrasp_common.io import write_csv
     from scalegrasp.report_figures import extract_frames, frame_times, plot_frames
 
     marks = frame_times(result.get("phases", []), float(result.get("sim_time_s", 0.0)))
@@ -206,7 +206,7 @@ def compare_stage(lay: Any, workers: int, info: dict[str, Any], row: dict[str, A
     import hashlib
 
     from scalegrasp.compare import compare
-    from scalegrasp.io import write_json
+    from scalegrasp_common.io import write_json
 
     info["compare"] = {"status": "error", "message": "the comparison failed (see run info)"}
     h = hashlib.sha256(lay.trials_csv.read_bytes())

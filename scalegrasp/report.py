@@ -19,7 +19,7 @@ from typing import Any
 
 import pandas as pd
 
-from scalegrasp.io import write_text
+from scalegrasp_common.io import write_text
 
 
 @dataclass(frozen=True)

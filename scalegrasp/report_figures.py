@@ -6,7 +6,7 @@
   surface (dissertation Fig. 5.5 style);
 * :func:`extract_frames` and :func:`plot_frames`: still frames of a rendered grasp video.
 
-Figures are written atomically (``scalegrasp.io.write_with``); matplotlib and OpenCV are imported
+Figures are written atomically (``scalegrasp_common.io.write_with``); matplotlib and OpenCV are imported
 when drawing.
 """
 
@@ -22,7 +22,7 @@ import numpy as np
 import pandas as pd
 
 from scalegrasp.errors import ScalegraspError
-from scalegrasp.io import write_with
+from scalegrasp_common.io import write_with
 
 PATTERN_ORDER: tuple[str, ...] = ("direct", "sliding", "rolling", "regrasping", "dam")
 SHAPE_ORDER: tuple[str, ...] = ("circle", "hexagon", "rectangle", "triangle")

@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 
 from humanobs.exceptions import HumanobsError
-from humanobs.io import write_csv
+from scalegrasp_common.io import write_csv
 from humanobs.synth.params import CODECS, SHAPES, SURFACES, TrialParams
 from humanobs.synth.writer import MANIFEST_COLUMNS, write_trial
 

@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 
 from humanobs.exceptions import HumanobsError
-from humanobs.io import write_csv, write_json, write_with
+from scalegrasp_common.io import write_csv, write_json, write_with
 from humanobs.markerset import DEFAULT_MARKER_SET
 from humanobs.synth.motion import MARKERS
 from humanobs.synth.params import TrialParams

@@ -309,7 +309,7 @@ def plot_objects(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from humanobs.io import atomic_path
+    from scalegrasp_common.io import atomic_path
 
     need = {"shape", "surface", "d_obj", "success"}
     missing = need - set(frame.columns)

@@ -119,7 +119,7 @@ def analyze_manifest(manifest: Path, out_dir: Path, options: AnalyzeOptions, *, 
     """
     import pandas as pd
 
-    from humanobs.io import write_csv
+    from scalegrasp_common.io import write_csv
     from humanobs.manifest import TrialRowError, TrialSpec, read_manifest
     from humanobs.pipeline import error_row, failed_row
     from scalegrasp.batch import TaskError, run_tasks

@@ -109,7 +109,7 @@ def _synthesize(lay: Any, n_trials: int, seed: int, row: dict[str, Any]) -> Path
 
     from humanobs.synth import synthesize
     from scalegrasp import __version__
-    from scalegrasp.io import write_json
+    from scalegrasp_common.io import write_json
 
     stamp = {"n_trials": n_trials, "seed": seed, "version": __version__}
     try:
@@ -137,7 +137,7 @@ def _human_figures(lay: Any, rows: tuple[dict[str, Any], ...], info: dict[str, A
 
     from humanobs.plots import plot_trial
     from scalegrasp.commands.map import make_map
-    from scalegrasp.io import write_csv
+    from scalegrasp_common.io import write_csv
     from scalegrasp.report_figures import accuracy_tables
 
     print(make_map(lay.trials_csv, lay.map_png, lay.map_csv).line())
@@ -170,7 +170,7 @@ def _derive(lay: Any, row: dict[str, Any]) -> Any:
     import pandas as pd
 
     from scalegrasp.derive import derive_strategy
-    from scalegrasp.io import write_csv, write_text
+    from scalegrasp_common.io import write_csv, write_text
     from transfer.observed import STRATEGY_FIELDS, ObservedStrategy
 
     obs = derive_strategy(lay.analysis)
@@ -223,7 +223,7 @@ def _plans(lay: Any, objects: list[dict[str, Any]], observed: Any, workers: int
     import pandas as pd
 
     from scalegrasp.batch import TaskError, run_tasks
-    from scalegrasp.io import write_csv, write_json
+    from scalegrasp_common.io import write_csv, write_json
 
     out = run_tasks(plan_task, [dict(o, observed=observed) for o in objects], workers=workers,
                     desc="plan")
@@ -255,7 +255,7 @@ def _transfer_figures(lay: Any, objects: list[dict[str, Any]], plans: dict[str, 
     import numpy as np
     import pandas as pd
 
-    from scalegrasp.io import write_csv, write_with
+    from scalegrasp_common.io import write_csv, write_with
     from transfer import Hand
     from transfer.column import Circle, Column
     from transfer.guideline import map_regions
@@ -346,7 +346,7 @@ def run(args: argparse.Namespace) -> int:
     from scalegrasp.commands.analyze import analyze_manifest, report_errors
     from scalegrasp.demo_robot import compare_stage, simulate_objects
     from scalegrasp.errors import ScalegraspError
-    from scalegrasp.io import write_json
+    from scalegrasp_common.io import write_json
     from scalegrasp.report import Layout, build_report
 
     quick = bool(args.quick)

@@ -23,7 +23,7 @@ def run(args: argparse.Namespace) -> int:
     import pandas as pd
 
     from scalegrasp.errors import ScalegraspError
-    from scalegrasp.io import write_csv, write_with
+    from scalegrasp_common.io import write_csv, write_with
     from transfer.guideline import map_regions
     from transfer.plots import plot_guideline_map
     from transfer.presets import hand_from_arg

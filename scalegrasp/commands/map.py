@@ -58,7 +58,7 @@ def make_map(trials_csv: Path, out: Path, counts_csv: Path | None = None) -> Map
     import pandas as pd
 
     from humanobs.exceptions import HumanobsError
-    from humanobs.io import write_csv
+    from scalegrasp_common.io import write_csv
     from humanobs.maps import pattern_counts, plot_classification_map
     from scalegrasp.errors import ScalegraspError
 

@@ -50,7 +50,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from robot.model import ModelOptions, build_mjcf
-    from scalegrasp.io import write_text
+    from scalegrasp_common.io import write_text
     from transfer.presets import hand_from_arg
 
     column = make_column(args)

@@ -32,7 +32,7 @@ def run(args: argparse.Namespace) -> int:
     import json
     import logging
 
-    from scalegrasp.io import write_text
+    from scalegrasp_common.io import write_text
     from transfer.column import Column, section_from_height
     from transfer.plan import make_plan
     from transfer.presets import hand_from_arg

@@ -36,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
 
         prepare_gl()  # before mujoco is imported
     from robot.replay import ReplayOptions, load_plan, replay
-    from scalegrasp.io import write_json
+    from scalegrasp_common.io import write_json
 
     plan = load_plan(args.plan)
     if args.strategy:

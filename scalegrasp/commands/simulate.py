@@ -52,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
     from robot.model import ModelOptions
     from robot.simulate import SimOptions, simulate
     from robot.strategies.registry import make_strategy
-    from scalegrasp.io import write_json
+    from scalegrasp_common.io import write_json
     from transfer.presets import hand_from_arg
 
     hand = hand_from_arg(args.hand)

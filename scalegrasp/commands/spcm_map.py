@@ -129,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from scalegrasp.errors import ScalegraspError
-    from scalegrasp.io import write_csv, write_with
+    from scalegrasp_common.io import write_csv, write_with
     from transfer.column import Circle, Column
     from transfer.exceptions import TransferError
     from transfer.hand import Hand

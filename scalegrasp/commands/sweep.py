@@ -132,7 +132,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace, map_fn: Callable[[Callable[[Any], Any], list], list]) -> int:
     from robot.sweeps.common import SweepError
-    from scalegrasp.io import write_csv, write_with
+    from scalegrasp_common.io import write_csv, write_with
 
     try:
         if args.sweep_kind == "torque-map":

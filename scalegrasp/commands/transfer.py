@@ -32,7 +32,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from scalegrasp.derive import DeriveOptions, derive_strategy, summary_lines
-    from scalegrasp.io import write_text
+    from scalegrasp_common.io import write_text
     from transfer.presets import hand_from_arg
 
     if args.out.suffix.lower() != ".json":

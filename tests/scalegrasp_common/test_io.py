@@ -1,4 +1,4 @@
-"""humanobs.io: atomic writers; the fast CSV path writes exactly what pandas writes."""
+"""scalegrasp_common.io: atomic writers; the fast CSV path writes exactly what pandas writes."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from humanobs.io import write_csv, write_json
+from scalegrasp_common.io import write_csv, write_json
 
 _floats = st.floats(allow_nan=True, allow_infinity=True, width=64)
 
