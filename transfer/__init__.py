@@ -5,10 +5,40 @@ strategy flow diagram, the Generalized Grasp Strategy, the enveloping-grasp succ
 SPCM lift conditions and stiffness sensing, and the robot ``Plan``. ``transfer`` never imports
 ``humanobs``.
 
+Main entry points:
+
+* :func:`make_column` (an object from shape, height and friction coefficient) and
+  :meth:`Hand.preset` (``"thesis"``, ``"thesis-ch2"``) or :func:`load_hand` (a preset TOML).
+* :func:`make_plan` - object + hand -> a :class:`Plan`: guide-line group, GGS and flow-diagram
+  strategies, torque commands, SPCM ``k_theta`` and ``delta_theta_p`` (``scalegrasp plan``);
+  :meth:`Plan.to_json` / :meth:`Plan.from_json`. ``robot.run_plan`` executes it.
+* :func:`guideline_group` (Fig. 2.11), :class:`FlowDiagram` (Fig. 2.21), :func:`ggs_plan`
+  (Fig. 5.2), :func:`success_indices` (eq. 2.1-2.3), :func:`lift_map` (Fig. 4.7) - the pieces.
+* :class:`ObservedStrategy` - boundaries and SPCM ramp derived from human observations, given to
+  :func:`make_plan` as ``observed=``; derived from an analysis folder by
+  :func:`scalegrasp.derive_strategy` (``scalegrasp transfer``).
+
 Units: lengths [mm], angles [deg] at the API (radians internally), forces [N], torques [N m],
 joint stiffness [N m / rad], contact stiffness [N/mm], mass [kg].
+
+Examples:
+    Plan the grasp of a 20 mm cylinder (mu = 0.3) with the dissertation's hand:
+
+    >>> import transfer
+    >>> column = transfer.make_column("circle", h_object_mm=20.0, mu=0.3, mass_kg=0.04)
+    >>> hand = transfer.Hand.preset("thesis")
+    >>> transfer.guideline_group(column, hand).label      # size and shape group, Fig. 2.11
+    'B1/D1'
+    >>> plan = transfer.make_plan(column, hand)
+    >>> plan.strategy_names                               # GGS choice, then flow fallbacks
+    ('dam', 'sliding')
+    >>> plan.spcm.region, plan.spcm.delta_theta_p_deg     # chosen inside the CSM lift region
+    ('csm', 25.0)
+    >>> transfer.Plan.from_json(plan.to_json()).strategy_names
+    ('dam', 'sliding')
 """
 
+from transfer.api import make_column
 from transfer.column import SHAPES, Circle, Column, Rectangle, RegularPolygon, section_from_height
 from transfer.cones import boundary_direction, boundary_projector, in_cone, span_vectors
 from transfer.csm import CSMOptions, CSMResult, csm_lift, grasp_matrix_t, solve_csm
@@ -54,6 +84,7 @@ from transfer.success import (
 from transfer.sufficient import SufficientResult, sufficient_condition
 
 __all__ = [
+    "make_column",
     "ObservedStrategy",
     "StartPosture",
     "SPCMState",
