@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from humanobs.exceptions import ManifestError, TrialSpecError
+from humanobs.objects import _ALIASES as SHAPE_ALIASES
 from humanobs.objects import SHAPES
 
 REQUIRED_COLUMNS: tuple[str, ...] = (
@@ -45,7 +46,6 @@ OPTIONAL_COLUMNS: tuple[str, ...] = ("markers_init", "marker_set", "subject", "l
 SURFACES: tuple[str, ...] = ("paper", "rubber")
 """Valid ``surface`` values (drawing paper: low friction; rubber: high friction)."""
 
-_SHAPE_ALIASES = {"square": "rectangle"}
 _SAFE_ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
 _MAX_ID_LEN = 128
 _RESERVED_IDS = {"trials.csv", "con", "prn", "aux", "nul"} | {
@@ -84,7 +84,10 @@ class TrialSpec:
         video: Absolute path of the video (existence is checked by the pipeline, not here).
         mm_per_px: Image scale [mm/px], > 0.
         hand_span_mm: Thumb tip to index tip length L_h of the subject [mm], > 0.
-        object_shape: One of ``circle, hexagon, rectangle, triangle``.
+        object_shape: One of ``circle, hexagon, rectangle, triangle``
+            (:data:`humanobs.objects.SHAPES`, the names ``transfer.column.SHAPES`` and every
+            ``--shape`` option use); ``square`` is accepted as ``rectangle`` (the dissertation's
+            rectangular objects have a square section) and stored as ``rectangle``.
         object_circumference_mm: Circumference L_o of the object's cross-section [mm], > 0.
         surface: ``paper`` or ``rubber``.
         markers_init: Absolute path of the frame-0 marker positions CSV, or None (automatic).
@@ -126,11 +129,12 @@ class TrialSpec:
             value = getattr(self, name)
             _check_positive(name, value)
             object.__setattr__(self, name, float(value))
-        shape = _SHAPE_ALIASES.get(self.object_shape, self.object_shape)
+        shape = SHAPE_ALIASES.get(self.object_shape, self.object_shape)
         if shape not in SHAPES:
+            aliases = ", ".join(f"{a} = {s}" for a, s in SHAPE_ALIASES.items())
             raise TrialSpecError(
                 f"column 'object_shape': unknown shape {self.object_shape!r}; "
-                f"valid: {', '.join(SHAPES)}"
+                f"valid: {', '.join(SHAPES)} (also {aliases})"
             )
         object.__setattr__(self, "object_shape", shape)
         if self.surface not in SURFACES:

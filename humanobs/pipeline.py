@@ -6,7 +6,9 @@ tracking, kinematics and event analysis for one :class:`~humanobs.manifest.Trial
 * ``DIR/<trial_id>/markers.csv``, ``kinematics.csv``, ``events.json`` (DESIGN.md layouts),
 * ``DIR/<trial_id>/labeled.avi`` when asked for,
 * ``DIR/<trial_id>/inputs.json`` last: hashes of the input files, the analysis-relevant manifest
-  values, the options, the result row and hashes of the outputs (what :func:`resume_row` checks),
+  values, the options, the versions of scalegrasp and of the libraries the analysis runs on
+  (:data:`ANALYSIS_VERSION_KEYS`), the result row and hashes of the outputs (what
+  :func:`resume_row` checks: a trial analysed with other versions is analysed again),
 
 all atomically, and returns the trial's ``trials.csv`` row. A user error (any
 :class:`~humanobs.exceptions.HumanobsError`, or an unwritable output) never raises: the row gets
@@ -27,6 +29,7 @@ from typing import Any
 
 from humanobs.exceptions import HumanobsError, MarkerInitError, VideoError
 from scalegrasp_common.io import write_csv, write_json, write_text, write_with
+from scalegrasp_common.provenance import versions
 from humanobs.kinematics import KinematicsOptions, compute_kinematics
 from humanobs.manifest import TrialRowError, TrialSpec
 from humanobs.markers import TrackerOptions, auto_init, read_markers_init, track_markers
@@ -34,6 +37,13 @@ from humanobs.markerset import DEFAULT_MARKER_SET, MarkerSet, load_marker_set
 
 PIPELINE_VERSION = 1
 """Bumped when the analysis changes in a way that invalidates stored results (``--resume``)."""
+
+ANALYSIS_VERSION_KEYS: tuple[str, ...] = (
+    "scalegrasp", "numpy", "opencv", "scipy", "pandas", "python", "machine",
+)
+"""Keys of :func:`scalegrasp_common.provenance.versions` recorded in ``inputs.json`` and compared
+by ``--resume``: everything that can change a tracked marker or a filtered angle (MuJoCo does
+not: the human analysis never simulates)."""
 
 RESULT_COLUMNS: tuple[str, ...] = (
     "trial_id", "status", "error", "pattern", "d_h", "T_a_s", "initial_adjustment", "n_frames",
@@ -131,10 +141,17 @@ def _maybe_sha(path: Path | None) -> str | None:
     return None if path is None else sha256_file(path)
 
 
+def analysis_versions() -> dict[str, str | None]:
+    """The :data:`ANALYSIS_VERSION_KEYS` entries of the installed versions."""
+    installed = versions()
+    return {k: installed.get(k) for k in ANALYSIS_VERSION_KEYS}
+
+
 def _input_record(spec: TrialSpec, options: AnalyzeOptions) -> dict[str, Any]:
     """What determines the analysis results of ``spec`` (for ``--resume``)."""
     return _json_normal({
         "pipeline_version": PIPELINE_VERSION,
+        "versions": analysis_versions(),
         "video_sha256": sha256_file(spec.video),
         "markers_init_sha256": _maybe_sha(spec.markers_init),
         "marker_set_sha256": _maybe_sha(spec.marker_set),
@@ -305,7 +322,8 @@ def resume_row(spec: TrialSpec, out_dir: str | Path, options: AnalyzeOptions, /
 
     Valid means: ``inputs.json`` exists and records the same input file contents (video,
     markers_init, marker_set), analysis-relevant manifest values (mm_per_px, object_shape,
-    object_circumference_mm), analysis options and pipeline version, and every output is present
+    object_circumference_mm), analysis options, pipeline version and library versions
+    (:data:`ANALYSIS_VERSION_KEYS`), and every output is present
     with the recorded hash (``labeled.avi`` too when ``options.labeled_video``). Manifest values
     that do not change the analysis (hand_span_mm, surface, subject, label, extra columns) are taken
     from ``spec``, so editing them needs no re-analysis.

@@ -9,14 +9,45 @@ symmetric sections; use :attr:`bottom_offset_mm` (centroid height above the tabl
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Protocol
 
 import numpy as np
 
 from transfer.exceptions import InvalidObject
 
-SHAPES: tuple[str, ...] = ("circle", "triangle", "rectangle", "square", "hexagon")
+SHAPES: tuple[str, ...] = ("circle", "hexagon", "rectangle", "triangle")
+"""The cross-section names (dissertation Fig. 2.1): one vocabulary for the CLI, the sweeps, the
+planner and the manifest's ``object_shape`` (``humanobs.objects.SHAPES`` holds the same names)."""
+
+SHAPE_ALIASES: Mapping[str, str] = MappingProxyType({"square": "rectangle"})
+"""Other accepted names -> the section name they stand for (the dissertation's rectangular objects
+have a square section, so ``square`` is ``rectangle``)."""
+
+SHAPE_NAMES: tuple[str, ...] = SHAPES + tuple(SHAPE_ALIASES)
+"""Every accepted name: :data:`SHAPES`, then the aliases."""
+
+
+def canonical_shape(shape: str, /) -> str:
+    """The section name that ``shape`` stands for: one of :data:`SHAPES`.
+
+    Raises:
+        InvalidObject: ``shape`` is not a name of :data:`SHAPE_NAMES` (the message lists them).
+
+    Examples:
+        >>> canonical_shape("square"), canonical_shape("hexagon")
+        ('rectangle', 'hexagon')
+    """
+    if isinstance(shape, str):
+        if shape in SHAPES:
+            return shape
+        if shape in SHAPE_ALIASES:
+            return SHAPE_ALIASES[shape]
+    aliases = ", ".join(f"{a} = {s}" for a, s in SHAPE_ALIASES.items())
+    raise InvalidObject(f"unknown shape {shape!r}; valid shapes: {', '.join(SHAPES)} "
+                        f"(also {aliases})")
 
 
 def _check_positive(name: str, value: float | None) -> None:
@@ -172,22 +203,22 @@ class Rectangle:
 def section_from_height(shape: str, h_object_mm: float) -> Circle | RegularPolygon | Rectangle:
     """The cross-section of the given shape whose height on the table is ``h_object_mm``.
 
-    ``rectangle`` and ``square`` both give a square (the dissertation's rectangular objects have a
-    square section); ``hexagon`` and ``triangle`` are regular.
+    ``shape`` is a name of :data:`SHAPE_NAMES`: ``rectangle`` (and its alias ``square``) gives a
+    square (the dissertation's rectangular objects have a square section); ``hexagon`` and
+    ``triangle`` are regular.
 
     Raises:
         InvalidObject: unknown shape (the message lists the valid ones) or non-positive height.
     """
+    shape = canonical_shape(shape)
     _check_positive("h_object_mm", h_object_mm)
     if shape == "circle":
         return Circle(h_object_mm)
-    if shape in ("rectangle", "square"):
+    if shape == "rectangle":
         return Rectangle(h_object_mm, h_object_mm)
     if shape == "hexagon":
         return RegularPolygon(6, h_object_mm / math.sqrt(3.0))
-    if shape == "triangle":
-        return RegularPolygon(3, h_object_mm * 2.0 / math.sqrt(3.0))
-    raise InvalidObject(f"unknown shape {shape!r}; valid shapes: {', '.join(SHAPES)}")
+    return RegularPolygon(3, h_object_mm * 2.0 / math.sqrt(3.0))
 
 
 @dataclass(frozen=True)

@@ -31,7 +31,7 @@ import math
 from dataclasses import dataclass, field, fields
 from typing import Any
 
-from transfer.column import SHAPES
+from transfer.column import SHAPE_ALIASES, SHAPE_NAMES, SHAPES
 from transfer.exceptions import InvalidParameter
 from transfer.hand import Hand
 
@@ -54,12 +54,11 @@ DEFAULT_DIRECT_MIN_D = 1.0
 DEFAULT_REGRASP_MAX_D = 0.5
 DEFAULT_THETA_P_START_DEG = 15.0
 
-_SHAPE_ALIASES = {"square": "rectangle"}
-
-
 def canonical_shape(shape: str, /) -> str:
-    """Shape name used for comparisons ("square" and "rectangle" are one: a square section)."""
-    return _SHAPE_ALIASES.get(shape, shape)
+    """Shape name used for comparisons (``transfer.column.SHAPE_ALIASES``: "square" and
+    "rectangle" are one, a square section); a name outside the vocabulary (a section's
+    ``polygon5``) is returned unchanged."""
+    return SHAPE_ALIASES.get(shape, shape)
 
 
 def _finite(name: str, v: Any, lo: float, hi: float, *, lo_open: bool = True) -> None:
@@ -129,9 +128,10 @@ class ObservedStrategy:
         if self.ramp_duration_s is not None:
             _finite("ramp_duration_s", self.ramp_duration_s, 0.0, 600.0)
         shapes = self.adjustment_shapes
-        if not isinstance(shapes, tuple) or any(s not in SHAPES for s in shapes):
+        if not isinstance(shapes, tuple) or any(s not in SHAPE_NAMES for s in shapes):
             raise InvalidParameter(f"observed strategy `adjustment_shapes` must be shapes among "
-                                   f"{SHAPES}, got {shapes!r}")
+                                   f"{SHAPES} (or an alias: {dict(SHAPE_ALIASES)}), "
+                                   f"got {shapes!r}")
         object.__setattr__(self, "adjustment_shapes",
                            tuple(sorted({canonical_shape(s) for s in shapes})))
         src = {k: "default" for k in STRATEGY_FIELDS} | dict(self.sources)

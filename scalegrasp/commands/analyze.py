@@ -1,9 +1,15 @@
 """``scalegrasp analyze MANIFEST.csv --out DIR``: every trial of a manifest, video to grasp pattern.
 
-Writes ``DIR/trials.csv`` (one row per manifest row, always, in manifest order) and
+Writes ``DIR/trials.csv`` (one row per manifest row, always, in manifest order) with
+``DIR/trials.csv.provenance.json`` beside it (the versions that produced it), and
 ``DIR/<trial_id>/`` (markers.csv, kinematics.csv, events.json, inputs.json, labeled.avi) for every
-trial analysed without error. Exit status 0 when the batch ran, even with error rows; 2 for a
-manifest that cannot be used at all (missing file, missing required columns).
+trial analysed without error.
+
+Prints the first error messages on stderr and one summary line on stdout, e.g. ``analyze: 38 ok,
+2 error of 40 trials -> results/trials.csv``. Exit status (:meth:`AnalyzeSummary.exit_status`):
+0 when every trial was analysed, 1 when the batch ran but one or more trials ended in error (their
+rows in trials.csv say why), 2 for a usage error or a manifest that cannot be used at all
+(missing file, missing required columns).
 """
 
 from __future__ import annotations
@@ -15,6 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from scalegrasp.cli import int_at_least
 from scalegrasp.cluster import add_scheduler_argument
 
 if TYPE_CHECKING:
@@ -30,8 +37,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="manifest CSV, one row per trial (paths relative to its folder)")
     parser.add_argument("--out", type=Path, required=True, metavar="DIR",
                         help="output folder (DIR/trials.csv and DIR/<trial_id>/)")
-    parser.add_argument("--workers", type=int, default=1, metavar="N",
-                        help="worker processes (default 1)")
+    parser.add_argument("--workers", type=int_at_least(1), default=1, metavar="N",
+                        help="worker processes")
     add_scheduler_argument(parser)
     parser.add_argument("--resume", action="store_true",
                         help="skip trials whose inputs and outputs are unchanged since the last "
@@ -65,10 +72,15 @@ class AnalyzeSummary:
     n_resumed: int
 
     def line(self) -> str:
-        """One-line human summary."""
-        resumed = f", {self.n_resumed} resumed" if self.n_resumed else ""
-        return (f"analyze: {len(self.rows)} trials: {self.n_ok} ok, {self.n_error} error"
-                f"{resumed}; outputs in {self.trials_csv.parent} (table: {self.trials_csv})")
+        """One-line human summary: ``analyze: 38 ok, 2 error of 40 trials (5 resumed) ->
+        results/trials.csv``."""
+        resumed = f" ({self.n_resumed} resumed)" if self.n_resumed else ""
+        return (f"analyze: {self.n_ok} ok, {self.n_error} error of {len(self.rows)} trials"
+                f"{resumed} -> {self.trials_csv}")
+
+    def exit_status(self) -> int:
+        """0 when every trial was analysed, 1 when one or more ended in error."""
+        return 1 if self.n_error else 0
 
 
 def _analyze_task(spec: TrialSpec, *, out_dir: Path, options: AnalyzeOptions,
@@ -119,12 +131,13 @@ def analyze_manifest(manifest: Path, out_dir: Path, options: AnalyzeOptions, *, 
     """
     import pandas as pd
 
-    from scalegrasp_common.io import write_csv
     from humanobs.manifest import TrialRowError, TrialSpec, read_manifest
     from humanobs.pipeline import error_row, failed_row
     from scalegrasp.batch import TaskError, run_tasks
     from scalegrasp.cluster import executor_for
     from scalegrasp.errors import ScalegraspError
+    from scalegrasp_common.io import write_csv
+    from scalegrasp_common.provenance import write_sidecar
 
     entries = read_manifest(manifest)
     if out_dir.exists() and not out_dir.is_dir():
@@ -155,6 +168,7 @@ def analyze_manifest(manifest: Path, out_dir: Path, options: AnalyzeOptions, *, 
     table = pd.DataFrame(rows, columns=trials_columns(rows))
     table["n_frames"] = table["n_frames"].astype("Int64")
     write_csv(trials_csv, table)
+    write_sidecar(trials_csv, command="scalegrasp analyze")
     n_ok = sum(r["status"] == "ok" for r in rows)
     return AnalyzeSummary(trials_csv, tuple(rows), n_ok, len(rows) - n_ok, n_resumed)
 
@@ -182,13 +196,12 @@ def report_errors(rows: tuple[dict[str, Any], ...], *, limit: int = 5) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from scalegrasp.errors import ScalegraspError
-
-    if args.workers < 1:
-        raise ScalegraspError(f"--workers must be >= 1, got {args.workers}")
     summary = analyze_manifest(args.manifest, args.out, options_from_args(args),
                                workers=args.workers, resume=args.resume,
                                scheduler=args.scheduler)
     report_errors(summary.rows)
+    if summary.n_error:
+        print(f"analyze: {summary.n_error} of {len(summary.rows)} trials ended in error "
+              f"(exit status 1; their rows in {summary.trials_csv} say why)", file=sys.stderr)
     print(summary.line())
-    return 0
+    return summary.exit_status()

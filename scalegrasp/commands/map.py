@@ -3,7 +3,8 @@ map (dissertation Fig. 2.3) and the counts behind it.
 
 The counts CSV (default: ``--out`` with the suffix ``.csv``) is in long format: ``object_shape,
 surface, object_circumference_mm, d_h_mean, pattern, n_subjects``, one row per object and pattern
-(zero counts included). Only ``status == ok`` rows of trials.csv are counted.
+(zero counts included), with ``<counts>.provenance.json`` beside it (the versions that wrote it).
+Only ``status == ok`` rows of trials.csv are counted.
 """
 
 from __future__ import annotations
@@ -61,6 +62,7 @@ def make_map(trials_csv: Path, out: Path, counts_csv: Path | None = None) -> Map
     from scalegrasp_common.io import write_csv
     from humanobs.maps import pattern_counts, plot_classification_map
     from scalegrasp.errors import ScalegraspError
+    from scalegrasp_common.provenance import write_sidecar
 
     counts_csv = counts_csv if counts_csv is not None else out.with_suffix(".csv")
     if counts_csv.absolute() == out.absolute():
@@ -84,6 +86,7 @@ def make_map(trials_csv: Path, out: Path, counts_csv: Path | None = None) -> Map
     keys = ["object_shape", "surface", "object_circumference_mm"]
     n_objects = len(counts.drop_duplicates(keys))
     write_csv(counts_csv, counts)
+    write_sidecar(counts_csv, command="scalegrasp map")
     plot_classification_map(counts, out)
     return MapSummary(out, counts_csv, n_ok, len(trials) - n_ok, n_objects)
 

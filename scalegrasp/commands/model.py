@@ -1,24 +1,30 @@
-"""``scalegrasp model export``: write the MuJoCo scene (MJCF) of the hand and an object."""
+"""``scalegrasp model export``: write the MuJoCo scene (MJCF) of the hand and an object.
+
+Open the exported scene in MuJoCo's viewer with ``python -m mujoco.viewer --mjcf scene.xml``.
+"""
 
 from __future__ import annotations
 
 import argparse
 
+from scalegrasp.cli import add_shape_argument
+
 NAME = "model"
 HELP = "MuJoCo scene of the hand and an object (model export --shape ... --out scene.xml)"
+
+VIEWER_COMMAND = "python -m mujoco.viewer --mjcf {path}"
+"""MuJoCo's interactive viewer (``mujoco.viewer``), opening an exported scene."""
 
 
 def add_object_arguments(parser: argparse.ArgumentParser) -> None:
     """The object options shared by ``model export`` and ``simulate``."""
-    parser.add_argument(
-        "--shape", required=True, help="circle | triangle | rectangle | square | hexagon"
-    )
+    add_shape_argument(parser, required=True)
     parser.add_argument("--h-object-mm", type=float, required=True, help="object height H [mm]")
     parser.add_argument(
         "--mu", type=float, required=True, help="friction finger-object (tan alpha)"
     )
-    parser.add_argument("--mass-kg", type=float, default=0.04, help="object mass [kg] (0.04)")
-    parser.add_argument("--length-mm", type=float, default=100.0, help="object length [mm] (100)")
+    parser.add_argument("--mass-kg", type=float, default=0.04, help="object mass [kg]")
+    parser.add_argument("--length-mm", type=float, default=100.0, help="object length [mm]")
 
 
 def add_hand_argument(parser: argparse.ArgumentParser, /, *, default: str = "thesis") -> None:
@@ -27,7 +33,8 @@ def add_hand_argument(parser: argparse.ArgumentParser, /, *, default: str = "the
     parser.add_argument(
         "--hand", default=None, metavar="NAME|TOML",
         help=f"hand: preset `thesis` (Ch. 4/5 model, D_tip 10 mm), `thesis-ch2` (Ch. 2 hand, "
-        f"D_tip 6 mm, see docs/robot-reproduction.md) or a hand preset .toml ({default})",
+        f"D_tip 6 mm, see docs/robot-reproduction.md) or a hand preset .toml "
+        f"(default: {default})",
     )
 
 
@@ -38,10 +45,17 @@ def make_column(args: argparse.Namespace):  # noqa: ANN201 - transfer.Column (he
     return Column.from_mu(section, args.mu, mass_kg=args.mass_kg, length_mm=args.length_mm)
 
 
+def object_text(args: argparse.Namespace, /) -> str:
+    """``circle H 20 mm, mu 0.3, 0.04 kg`` for summary lines."""
+    return f"{args.shape} H {args.h_object_mm:g} mm, mu {args.mu:g}, {args.mass_kg:g} kg"
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     sub = parser.add_subparsers(dest="model_action", metavar="ACTION")
     sub.required = True
-    exp = sub.add_parser("export", help="write the scene MJCF", description="write the scene MJCF")
+    exp = sub.add_parser("export", help="write the scene MJCF",
+                         description="write the scene MJCF; view it with "
+                         + VIEWER_COMMAND.format(path="scene.xml"))
     add_object_arguments(exp)
     add_hand_argument(exp)
     exp.add_argument("--timestep-s", type=float, default=0.001, help="integration step [s]")
@@ -54,8 +68,8 @@ def run(args: argparse.Namespace) -> int:
     from transfer.presets import hand_from_arg
 
     column = make_column(args)
-    write_text(
-        args.out, build_mjcf(hand_from_arg(args.hand), column,
-                             ModelOptions(timestep_s=args.timestep_s))
-    )
+    hand = hand_from_arg(args.hand)
+    write_text(args.out, build_mjcf(hand, column, ModelOptions(timestep_s=args.timestep_s)))
+    print(f"model export: {object_text(args)}, hand {hand.name} (D_tip {hand.d_tip_mm:g} mm) "
+          f"-> {args.out} (view: {VIEWER_COMMAND.format(path=args.out)})")
     return 0

@@ -1,10 +1,25 @@
-"""``scalegrasp simulate``: run one grasp strategy on the simulated hand and write a result JSON."""
+"""``scalegrasp simulate``: run one grasp strategy on the simulated hand and write a result JSON.
+
+Prints one line: the strategy, whether the grasp succeeded, the outcome class of the success
+judgement (:mod:`robot.success`) and what it means, e.g. ``simulate: sliding grasp: failed
+(fingertip): the object was lifted but stayed on the fingertips, not enveloped; I_a 0.53, I_b
+2.10 -> result.json``. Exit status 0 means the run completed and was judged (a failed grasp is a
+result); 2 is a usage or user error. The result JSON records the versions that produced it
+(``"provenance"``).
+"""
 
 from __future__ import annotations
 
 import argparse
 
-from scalegrasp.commands.model import add_hand_argument, add_object_arguments, make_column
+from typing import Any
+
+from scalegrasp.commands.model import (
+    add_hand_argument,
+    add_object_arguments,
+    make_column,
+    object_text,
+)
 
 NAME = "simulate"
 HELP = "run one grasp strategy on the MuJoCo hand (see --strategy) -> result JSON"
@@ -21,19 +36,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         nargs="+",
         default=None,
         metavar="T",
-        help="normalised torques tau_j/(m_B g l_j) for joints 1, 2[, 3] (2.0 1.5)",
+        help="normalised torques tau_j/(m_B g l_j) for joints 1, 2[, 3] (default: 2 1.5; "
+        "regrasping grasps 20 10 10)",
     )
     parser.add_argument(
         "--k-theta-Nm-per-rad",
         type=float,
         default=None,
-        help="dam: compliant-joint stiffness k_theta [N m/rad] (0.1)",
+        help="dam: compliant-joint stiffness k_theta [N m/rad] (default: 0.1)",
     )
     parser.add_argument(
         "--delta-theta-p-deg",
         type=float,
         default=None,
-        help="dam: position-joint displacement delta_theta_p [deg] (65)",
+        help="dam: position-joint displacement delta_theta_p [deg] (default: 65)",
     )
     parser.add_argument("--max-sim-s", type=float, default=20.0, help="simulated-time limit [s]")
     parser.add_argument("--timestep-s", type=float, default=0.001, help="integration step [s]")
@@ -53,6 +69,7 @@ def run(args: argparse.Namespace) -> int:
     from robot.simulate import SimOptions, simulate
     from robot.strategies.registry import make_strategy
     from scalegrasp_common.io import write_json
+    from scalegrasp_common.provenance import provenance
     from transfer.presets import hand_from_arg
 
     hand = hand_from_arg(args.hand)
@@ -79,5 +96,47 @@ def run(args: argparse.Namespace) -> int:
         "length_mm": args.length_mm,
     }
     out["hand"] = {"name": hand.name, "d_tip_mm": hand.d_tip_mm}
+    out["provenance"] = provenance(command="scalegrasp simulate")
     write_json(args.out, out)
+    print(f"simulate: {object_text(args)}, hand {hand.name}: {verdict(out, args.max_sim_s)} "
+          f"-> {args.out}")
     return 0
+
+
+OUTCOME_MEANINGS: dict[str, str] = {
+    "enveloped": "the object was lifted and is held enveloped by the links (eq. 2.1)",
+    "fingertip": "the object was lifted but stayed on the fingertips, not enveloped",
+    "dropped": "the object left the table but fell out of the hand",
+    "on_table": "the object never left the table",
+    "unknown": "the simulation diverged, nothing to judge",
+}
+"""What each outcome class of :data:`robot.success.OUTCOMES` (and ``unknown``) means."""
+
+
+def _index_text(result: dict[str, Any]) -> str:
+    import math
+
+    parts = [f"{k} {result[k]:.2f}" for k in ("I_a", "I_b")
+             if isinstance(result.get(k), float) and math.isfinite(result[k])]
+    return f"; {', '.join(parts)}" if parts else ""
+
+
+def verdict(result: dict[str, Any], max_sim_s: float, /) -> str:
+    """``sliding grasp: failed (fingertip): <what that means>; I_a 0.53, I_b 2.10``.
+
+    Args:
+        result: :meth:`robot.simulate.SimulationResult.to_dict` output.
+        max_sim_s: The simulated-time limit of the run [s] (named for a timeout).
+    """
+    name = f"{result['strategy']} grasp"
+    outcome = result["outcome"]
+    meaning = OUTCOME_MEANINGS.get(outcome, outcome)
+    if result["status"] == "timeout":
+        return (f"{name}: failed (timeout): the strategy did not finish within --max-sim-s "
+                f"{max_sim_s:g} s; at the limit {meaning}")
+    if result["status"] == "unstable":
+        why = f": {result['message']}" if result.get("message") else ""
+        return f"{name}: failed (unstable): the simulation diverged{why}"
+    if result["success"]:
+        return f"{name}: succeeded ({outcome}): {meaning}{_index_text(result)}"
+    return f"{name}: failed ({outcome}): {meaning}{_index_text(result)}"

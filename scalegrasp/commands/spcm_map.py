@@ -2,17 +2,25 @@
 4.9,
 4.12) for one or more friction angles and object diameters.
 
-Defaults are the thesis' simulation model (Sec. 4.2.4): the thesis hand, a cylinder of 0.04 kg,
+Defaults are the thesis' simulation model (Sec. 4.2.4): the thesis hand (``--hand`` takes another
+preset or a hand TOML, as the other commands do), a cylinder of 0.04 kg,
 ``K_P = diag(100, 100, 100)`` N/mm. The k_theta axis is geometric (log-spaced) over
 ``--k-theta-range``, the delta_theta_p axis linear. The CSV has one row per grid cell with
 ``k_theta_Nm_per_rad, delta_theta_p_deg, sufficient, csm`` (0/1), plus ``alpha_deg, h_object_mm``
-when several values are given (every combination of the two lists is computed).
+when several values are given (every combination of the two lists is computed); beside it
+``<csv>.provenance.json`` records the versions that wrote it.
+
+Prints one line, e.g. ``spcm-map: 1 map(s) of 100x100, hand thesis; sufficient cells 1063, CSM
+cells 2156 -> lift.png, lift.csv``.
 """
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
+
+from scalegrasp.cli import int_at_least
+from scalegrasp.commands.model import add_hand_argument
 
 NAME = "spcm-map"
 HELP = "k_theta x delta_theta_p lift map of the SPCM (sufficient condition and CSM, Fig. 4.7/4.12)"
@@ -25,7 +33,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         nargs="+",
         default=[5.0],
         metavar="A",
-        help="friction angle(s) alpha [deg] (default 5)",
+        help="friction angle(s) alpha [deg]",
     )
     parser.add_argument(
         "--h-object-mm",
@@ -33,16 +41,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         nargs="+",
         default=[20.0],
         metavar="H",
-        help="object diameter(s) H_object [mm] (default 20)",
+        help="object diameter(s) H_object [mm]",
     )
     parser.add_argument("--mass-kg", type=float, default=0.04, help="object mass m_B [kg]")
+    add_hand_argument(parser)
     kp = parser.add_mutually_exclusive_group()
     kp.add_argument(
         "--kp-N-per-mm",
         type=float,
         default=None,
         metavar="K",
-        help="isotropic contact stiffness K_P = K I [N/mm] (default 100)",
+        help="isotropic contact stiffness K_P = K I [N/mm] (default: 100)",
     )
     kp.add_argument(
         "--kp-matrix",
@@ -68,7 +77,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="delta_theta_p range [deg]",
     )
     parser.add_argument(
-        "--grid", type=int, default=100, metavar="N", help="grid points per axis (default 100)"
+        "--grid", type=int_at_least(2), default=100, metavar="N",
+        help="grid points per axis (>= 2)"
     )
     parser.add_argument(
         "--out",
@@ -130,14 +140,13 @@ def run(args: argparse.Namespace) -> int:
 
     from scalegrasp.errors import ScalegraspError
     from scalegrasp_common.io import write_csv, write_with
+    from scalegrasp_common.provenance import write_sidecar
     from transfer.column import Circle, Column
     from transfer.exceptions import TransferError
-    from transfer.hand import Hand
     from transfer.liftmap import kp_matrix, lift_map
+    from transfer.presets import hand_from_arg
     from transfer.spcm_plots import default_label, plot_lift_maps
 
-    if args.grid < 2:
-        raise ScalegraspError(f"--grid must be >= 2, got {args.grid}")
     k_lo, k_hi = args.k_theta_range
     if not (0 < k_lo < k_hi):
         raise ScalegraspError(f"--k-theta-range needs 0 < LO < HI, got {k_lo} {k_hi}")
@@ -150,7 +159,7 @@ def run(args: argparse.Namespace) -> int:
         kp_given = args.kp_N_per_mm if args.kp_N_per_mm is not None else 100.0
     k_grid = np.geomspace(k_lo, k_hi, args.grid)
     d_grid = np.linspace(d_lo, d_hi, args.grid)
-    hand = Hand.thesis()
+    hand = hand_from_arg(args.hand)
     maps, frames = [], []
     several = len(args.alpha_deg) > 1 or len(args.h_object_mm) > 1
     for h_mm in args.h_object_mm:
@@ -190,11 +199,13 @@ def run(args: argparse.Namespace) -> int:
         plt.close(fig)
 
     write_csv(csv_path, table)
+    write_sidecar(csv_path, command="scalegrasp spcm-map")
     write_with(args.out, draw)
     n_suff = int(table["sufficient"].sum())
     n_csm = int(table["csm"].sum())
     print(
-        f"spcm-map: {len(maps)} map(s) of {args.grid}x{args.grid}; sufficient cells {n_suff}, "
+        f"spcm-map: {len(maps)} map(s) of {args.grid}x{args.grid}, hand {hand.name}; "
+        f"sufficient cells {n_suff}, "
         f"CSM cells {n_csm} -> {args.out}, {csv_path}"
     )
     return 0

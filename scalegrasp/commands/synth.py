@@ -11,12 +11,12 @@ HELP = "render synthetic grasp recordings (videos, manifest, ground truth) into 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("outdir", metavar="OUTDIR", help="output folder (created)")
     parser.add_argument("--trials", type=int, default=40, metavar="N",
-                        help="number of trials (default 40; >= 10 covers every pattern)")
+                        help="number of trials (>= 10 covers every pattern)")
     parser.add_argument("--seed", type=int, default=0, metavar="S",
-                        help="random seed; the same seed gives identical files (default 0)")
+                        help="random seed; the same seed gives identical files")
     parser.add_argument("--noise", type=float, nargs="+", default=[0.0, 2.0, 4.0, 6.0],
                         metavar="SIGMA",
-                        help="pixel-noise sigmas cycled over the trials (default 0 2 4 6)")
+                        help="pixel-noise sigmas cycled over the trials")
 
 
 def run(args: argparse.Namespace) -> int:

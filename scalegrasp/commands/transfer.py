@@ -2,6 +2,8 @@
 
 The strategy replaces the thesis defaults in ``scalegrasp plan --strategy`` and
 ``scalegrasp replay --strategy`` (see :mod:`scalegrasp.derive` for what is derived and how).
+The strategy reader accepts only the strategy's own keys, so the versions that produced it go to
+the sidecar ``<out>.provenance.json``.
 """
 
 from __future__ import annotations
@@ -22,17 +24,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         "robot-specific boundary pi D_tip / L_r")
     parser.add_argument("--regrasp-boundary", choices=("robot_tip", "observed"),
                         default="robot_tip",
-                        help="robot group-C boundary: robot_tip = pi D_tip / L_r (default, as in "
-                        "the thesis) or observed = the human regrasping boundary")
+                        help="robot group-C boundary: robot_tip = pi D_tip / L_r (as in the "
+                        "thesis) or observed = the human regrasping boundary")
     parser.add_argument("--min-trials", type=int, default=3,
-                        help="fewest trials on each side of a boundary / per shape, surface (3)")
-    parser.add_argument("--seed", type=int, default=0, help="bootstrap seed (0)")
+                        help="fewest trials on each side of a boundary / per shape, surface")
+    parser.add_argument("--seed", type=int, default=0, help="bootstrap seed")
     parser.add_argument("--out", required=True, type=Path, help="output strategy .json")
 
 
 def run(args: argparse.Namespace) -> int:
     from scalegrasp.derive import DeriveOptions, derive_strategy, summary_lines
     from scalegrasp_common.io import write_text
+    from scalegrasp_common.provenance import write_sidecar
     from transfer.presets import hand_from_arg
 
     if args.out.suffix.lower() != ".json":
@@ -44,6 +47,7 @@ def run(args: argparse.Namespace) -> int:
                             seed=args.seed, regrasp_boundary=args.regrasp_boundary)
     strategy = derive_strategy(args.results, hand, options=options)
     write_text(args.out, strategy.to_json() + "\n")
+    write_sidecar(args.out, command="scalegrasp transfer")
     print(f"transfer: {strategy.evidence['n_ok_trials']} ok trials in {str(args.results)!r}")
     for line in summary_lines(strategy, hand):
         print(f"  {line}")

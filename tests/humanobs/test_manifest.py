@@ -126,8 +126,9 @@ def test_trialspec_validates_directly():
         TrialSpec(**{**kw, "video": Path("rel.avi")})
     with pytest.raises(TrialSpecError, match="mm_per_px"):
         TrialSpec(**{**kw, "mm_per_px": float("nan")})
-    with pytest.raises(TrialSpecError, match="object_shape"):
+    with pytest.raises(TrialSpecError, match=r"object_shape.*also square = rectangle"):
         TrialSpec(**{**kw, "object_shape": "star"})
+    assert TrialSpec(**{**kw, "object_shape": "square"}).object_shape == "rectangle"
     with pytest.raises(TrialSpecError, match="trial_id"):
         TrialSpec(**{**kw, "trial_id": "a/b"})
     with pytest.raises(TrialSpecError, match="mm_per_px"):

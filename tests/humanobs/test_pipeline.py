@@ -13,6 +13,7 @@ import pytest
 from humanobs.manifest import TrialSpec, read_manifest
 from humanobs.patterns import PATTERNS
 from humanobs.pipeline import (
+    ANALYSIS_VERSION_KEYS,
     MANIFEST_OUTPUT_COLUMNS,
     RESULT_COLUMNS,
     AnalyzeOptions,
@@ -70,6 +71,8 @@ def test_per_trial_outputs_follow_the_contract(tiny_analysis):
         assert events["T_a_s"] is None or math.isclose(events["T_a_s"], row.T_a_s)
         inputs = json.loads((d / "inputs.json").read_text())
         assert len(inputs["inputs"]["video_sha256"]) == 64
+        assert set(inputs["inputs"]["versions"]) == set(ANALYSIS_VERSION_KEYS)
+        assert inputs["inputs"]["versions"]["numpy"] == np.__version__
         assert set(inputs["outputs"]) == {"markers.csv", "kinematics.csv", "events.json"}
     leftovers = [p for p in tiny_analysis.rglob("*") if ".tmp" in p.name or p.name.startswith(".")]
     assert leftovers == []
@@ -124,6 +127,21 @@ def test_resume_row_detects_changes(tiny_synth, tmp_path):
     assert resume_row(spec, out, opts) is None
     init.write_text(init.read_text() + "\n")
     assert resume_row(spec, out, opts) is None
+
+
+def test_resume_row_needs_the_same_library_versions(tiny_synth, tmp_path, monkeypatch):
+    import humanobs.pipeline as pipeline
+
+    spec, out, opts = _first_spec(tiny_synth), tmp_path / "out", AnalyzeOptions()
+    assert analyze_trial(spec, out, opts)["status"] == "ok"
+    assert resume_row(spec, out, opts) is not None
+    real = pipeline.versions()
+    for key, other in (("opencv", "4.8.0.76"), ("scalegrasp", "0.0.1"), ("numpy", "1.26.4")):
+        monkeypatch.setattr(pipeline, "versions", lambda k=key, v=other: {**real, k: v})
+        assert resume_row(spec, out, opts) is None, key
+    # MuJoCo does not take part in the analysis: another MuJoCo keeps the result
+    monkeypatch.setattr(pipeline, "versions", lambda: {**real, "mujoco": "0.0"})
+    assert resume_row(spec, out, opts) is not None
 
 
 def test_failed_reanalysis_removes_stale_outputs(tiny_synth, tmp_path):

@@ -18,6 +18,7 @@ import pytest
 from scalegrasp.batch import TaskError, run_tasks
 from scalegrasp.cli import main
 from scalegrasp.errors import ScalegraspError
+from test_cli_provenance import assert_records_installed_versions, sidecar
 
 # ---------------------------------------------------------------- batch executor
 
@@ -77,7 +78,8 @@ def test_analyze_bad_workers_and_options(tmp_path, capsys):
     manifest.write_text("trial_id,video,mm_per_px,hand_span_mm,object_shape,"
                         "object_circumference_mm,surface\n")
     assert main(["analyze", str(manifest), "--out", str(tmp_path / "o"), "--workers", "0"]) == 2
-    assert "--workers" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert err.startswith("usage: scalegrasp analyze ") and "argument --workers" in err
     assert main(["analyze", str(manifest), "--out", str(tmp_path / "o"),
                  "--max-gap-frames", "-2"]) == 2
     assert "max_gap_frames" in capsys.readouterr().err
@@ -154,7 +156,7 @@ def test_every_bad_trial_kind_is_an_error_row_and_the_rest_completes(tiny_synth,
                                                                      capsys):
     manifest, expected = _bad_manifest(tiny_synth, tmp_path)
     out = tmp_path / "out"
-    assert main(["analyze", str(manifest), "--out", str(out)]) == 0
+    assert main(["analyze", str(manifest), "--out", str(out)]) == 1  # some trials failed
     captured = capsys.readouterr()
     trials = pd.read_csv(out / "trials.csv", dtype={"trial_id": str}, keep_default_na=False)
     assert list(trials.trial_id) == list(_manifest_rows(manifest).trial_id)
@@ -169,9 +171,38 @@ def test_every_bad_trial_kind_is_an_error_row_and_the_rest_completes(tiny_synth,
             assert row.status == "ok", row.error
             assert (out / row.trial_id / "kinematics.csv").is_file()
     n_bad, n = len(expected), len(trials)
-    assert f"{n} trials: {n - n_bad} ok, {n_bad} error" in captured.out
-    assert str(out) in captured.out
+    table = out / "trials.csv"
+    assert captured.out == f"analyze: {n - n_bad} ok, {n_bad} error of {n} trials -> {table}\n"
     assert "error:" in captured.err
+    assert f"analyze: {n_bad} of {n} trials ended in error (exit status 1" in captured.err
+
+
+def test_exit_status_1_when_every_trial_fails(tiny_synth, tmp_path, capsys):
+    """A batch where nothing could be analysed must not look like success to a script."""
+    rows = _absolute(_manifest_rows(tiny_synth), tiny_synth.parent).iloc[:2].copy()
+    rows["video"] = [str(tmp_path / f"missing{i}.avi") for i in range(len(rows))]
+    manifest = tmp_path / "m.csv"
+    rows.to_csv(manifest, index=False)
+    out = tmp_path / "out"
+    assert main(["analyze", str(manifest), "--out", str(out)]) == 1
+    captured = capsys.readouterr()
+    assert captured.out == f"analyze: 0 ok, 2 error of 2 trials -> {out / 'trials.csv'}\n"
+    assert "does not exist" in captured.err
+    trials = pd.read_csv(out / "trials.csv")
+    assert list(trials.status) == ["error", "error"]
+
+
+def test_exit_status_0_only_when_every_trial_is_ok(tiny_synth, tiny_analysis, tmp_path, capsys):
+    trials = pd.read_csv(tiny_analysis / "trials.csv")
+    assert (trials.status == "ok").all()  # the fixture's run returned 0
+    rows = _absolute(_manifest_rows(tiny_synth), tiny_synth.parent).iloc[:1]
+    manifest = tmp_path / "m.csv"
+    rows.to_csv(manifest, index=False)
+    assert main(["analyze", str(manifest), "--out", str(tmp_path / "o")]) == 0
+    captured = capsys.readouterr()
+    table = tmp_path / "o" / "trials.csv"
+    assert captured.out == f"analyze: 1 ok, 0 error of 1 trials -> {table}\n"
+    assert "error" not in captured.err
 
 
 def test_workers_2_gives_identical_outputs(tiny_synth, tiny_analysis, tmp_path):
@@ -237,7 +268,7 @@ def test_unexpected_exception_becomes_an_error_row(tiny_synth, tmp_path, monkeyp
     rows = _absolute(_manifest_rows(tiny_synth), tiny_synth.parent).iloc[:2]
     manifest = tmp_path / "m.csv"
     rows.to_csv(manifest, index=False)
-    assert main(["analyze", str(manifest), "--out", str(tmp_path / "o")]) == 0
+    assert main(["analyze", str(manifest), "--out", str(tmp_path / "o")]) == 1
     trials = pd.read_csv(tmp_path / "o" / "trials.csv", keep_default_na=False)
     assert list(trials.status) == ["error", "ok"]
     assert "internal error" in trials.error[0] and "RuntimeError: boom" in trials.error[0]
@@ -264,7 +295,10 @@ def test_map_counts_agree_with_trials_table(tiny_analysis, tmp_path, capsys):
     assert sum(got.values()) == sum(len(s) for s in expected.values())
     n_objects = len({k[:3] for k in expected})
     assert len(counts) == n_objects * counts.pattern.nunique()
-    assert sorted(p.name for p in out.parent.iterdir()) == ["map.csv", "map.png"]
+    # the figure style may add a vector copy beside the PNG (scalegrasp_common.figstyle)
+    names = {p.name for p in out.parent.iterdir()} - {"map.pdf"}
+    assert names == {"map.csv", "map.csv.provenance.json", "map.png"}
+    assert_records_installed_versions(sidecar(out.with_suffix(".csv")), "scalegrasp map")
 
 
 def test_map_explicit_csv_and_errors(tiny_analysis, tmp_path, capsys):

@@ -9,9 +9,10 @@ import mujoco
 import pytest
 
 from scalegrasp.cli import main
+from test_cli_provenance import assert_records_installed_versions
 
 
-def test_model_export_writes_a_loadable_scene(tmp_path):
+def test_model_export_writes_a_loadable_scene(tmp_path, capsys):
     out = tmp_path / "scene.xml"
     rc = main(
         [
@@ -34,6 +35,17 @@ def test_model_export_writes_a_loadable_scene(tmp_path):
     assert m.nu == 20 and m.npair == 27
     bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "object")
     assert m.body_mass[bid] == pytest.approx(0.05)
+    assert capsys.readouterr().out == (
+        f"model export: hexagon H 24 mm, mu 0.4, 0.05 kg, hand thesis (D_tip 10 mm) -> {out} "
+        f"(view: python -m mujoco.viewer --mjcf {out})\n")
+
+
+def test_the_viewer_command_exists_in_the_installed_mujoco():
+    """The command the summary line (and README) names: MuJoCo's viewer takes ``--mjcf``."""
+    proc = subprocess.run([sys.executable, "-m", "mujoco.viewer", "--help"],
+                          capture_output=True, text=True, check=False)
+    assert proc.returncode == 0, proc.stderr
+    assert "--mjcf" in proc.stdout
 
 
 def test_model_export_rejects_a_bad_shape(tmp_path, capsys):
@@ -52,11 +64,13 @@ def test_model_export_rejects_a_bad_shape(tmp_path, capsys):
         ]
     )
     assert rc == 2
-    assert "unknown shape 'blob'" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert err.startswith("usage: scalegrasp model export ")
+    assert "scalegrasp model export: error: argument --shape: unknown shape 'blob'" in err
     assert not (tmp_path / "x.xml").exists()
 
 
-def test_simulate_writes_the_result_json(tmp_path):
+def test_simulate_writes_the_result_json(tmp_path, capsys):
     out = tmp_path / "result.json"
     rc = main(
         [
@@ -93,6 +107,34 @@ def test_simulate_writes_the_result_json(tmp_path):
         assert key in res
     assert res["status"] == "ok" and res["success"] is True and res["outcome"] == "enveloped"
     assert res["phases"][0]["phase"] == "open" and res["sim_steps"] > 1000
+    assert_records_installed_versions(res["provenance"], "scalegrasp simulate")
+    line = capsys.readouterr().out
+    assert line.startswith("simulate: circle H 32 mm, mu 0.7, 0.04 kg, hand thesis: rolling grasp: "
+                           "succeeded (enveloped): the object was lifted and is held enveloped")
+    assert line.endswith(f"; I_a {res['I_a']:.2f}, I_b {res['I_b']:.2f} -> {out}\n")
+    assert line.count("\n") == 1
+
+
+def test_every_outcome_of_the_judgement_has_a_meaning():
+    from robot.success import OUTCOMES
+    from scalegrasp.commands.simulate import OUTCOME_MEANINGS
+
+    assert set(OUTCOME_MEANINGS) == {*OUTCOMES, "unknown"}  # unknown: a diverged run
+
+
+def test_simulate_failure_line_says_what_the_failure_means(tmp_path, capsys):
+    """README's old example: the sliding grasp of a 32 mm cylinder ends on the fingertips."""
+    out = tmp_path / "r.json"
+    assert main(["simulate", "--shape", "circle", "--h-object-mm", "32", "--mu", "0.7",
+                 "--strategy", "sliding", "--out", str(out)]) == 0
+    res = json.loads(out.read_text())
+    line = capsys.readouterr().out
+    assert res["success"] is False and res["status"] == "ok"
+    # the line states the judgement of the file, in words
+    meaning = {"fingertip": "stayed on the fingertips, not enveloped",
+               "dropped": "fell out of the hand", "on_table": "never left the table"}
+    assert f"sliding grasp: failed ({res['outcome']}): " in line
+    assert meaning[res["outcome"]] in line
 
 
 def _dam_args(out, *extra: str, mu: str = "0.1") -> list[str]:
@@ -104,6 +146,8 @@ def test_simulate_timeout_and_bad_parameters(tmp_path, capsys):
     out = tmp_path / "r.json"
     assert main(_dam_args(out, "--max-sim-s", "0.2")) == 0
     assert json.loads(out.read_text())["status"] == "timeout"
+    assert ("dam grasp: failed (timeout): the strategy did not finish within --max-sim-s 0.2 s"
+            in capsys.readouterr().out)
     rc = main(_dam_args(out, "--delta-theta-p-deg", "-5"))
     assert rc == 2 and "delta_theta_p" in capsys.readouterr().err
     assert main(_dam_args(out, mu="-1")) == 2

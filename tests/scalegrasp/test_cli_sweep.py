@@ -4,6 +4,7 @@ import pandas as pd
 import pytest
 
 from scalegrasp.cli import build_parser, main
+from test_cli_provenance import assert_records_installed_versions, sidecar
 
 
 def test_subcommands_exist():
@@ -28,7 +29,7 @@ def test_bad_arguments_are_user_errors(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("kind", ["torque-map"])
-def test_workers_do_not_change_the_csv(tmp_path, kind):
+def test_workers_do_not_change_the_csv(tmp_path, kind, capsys):
     out = {}
     for w in (1, 2):
         csv = tmp_path / f"m{w}.csv"
@@ -42,9 +43,14 @@ def test_workers_do_not_change_the_csv(tmp_path, kind):
     frame = pd.read_csv(tmp_path / "m1.csv")
     assert {"tau1_norm", "tau2_norm", "success", "outcome", "I_a", "I_b"} <= set(frame.columns)
     assert len(frame) == 4
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == (f"sweep torque-map (sliding, circle H 32 mm, mu 0.7, hand thesis-ch2): "
+                        f"{int(frame.success.sum())} / 4 cells grasped -> {tmp_path / 'm1.csv'}, "
+                        f"{tmp_path / 'm1.png'}")
+    assert_records_installed_versions(sidecar(tmp_path / "m1.csv"), "scalegrasp sweep torque-map")
 
 
-def test_spcm_cli_writes_the_columns(tmp_path):
+def test_spcm_cli_writes_the_columns(tmp_path, capsys):
     csv = tmp_path / "s.csv"
     code = main(["sweep", "spcm", "--k-theta", "0.01", "--delta-theta-p", "10",
                  "--max-sim-s", "3", "--workers", "1", "--no-progress", "--csv", str(csv),
@@ -52,6 +58,10 @@ def test_spcm_cli_writes_the_columns(tmp_path):
     assert code == 0
     frame = pd.read_csv(csv)
     assert {"k_theta_Nm_per_rad", "delta_theta_p_deg", "lifted", "success"} <= set(frame.columns)
+    assert capsys.readouterr().out == (
+        f"sweep spcm (alpha 5 deg, H 20 mm): {int(frame.lifted.sum())} / 1 cells lifted by the "
+        f"DAM, {int(frame.success.sum())} grasped -> {csv}, {tmp_path / 's.png'}\n")
+    assert_records_installed_versions(sidecar(csv), "scalegrasp sweep spcm")
 
 
 def test_objects_cli_subset_and_spcm_override(tmp_path, capsys):
@@ -70,6 +80,8 @@ def test_objects_cli_subset_and_spcm_override(tmp_path, capsys):
     assert (tmp_path / "o.png").stat().st_size > 1000
     out = capsys.readouterr().out
     assert "sweep objects (dam):" in out and "/ 1 cells as Fig. 5.1 states" in out
+    assert out.endswith(f" -> {csv}, {tmp_path / 'o.png'}\n")
+    assert_records_installed_versions(sidecar(csv), "scalegrasp sweep objects")
     code = main(["sweep", "objects", "--strategy", "dam", "--delta-theta-p-deg", "500",
                  "--workers", "1", "--no-progress", "--csv", str(tmp_path / "b.csv"),
                  "--out", str(tmp_path / "b.png")])

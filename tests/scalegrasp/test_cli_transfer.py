@@ -6,14 +6,16 @@ import pandas as pd
 import pytest
 
 from scalegrasp.cli import main
+from test_cli_provenance import assert_records_installed_versions, sidecar
 from transfer.observed import ObservedStrategy
 
 
 def test_transfer_on_the_tiny_analysis(tiny_analysis, tmp_path, capsys):
     out = tmp_path / "strategy.json"
     assert main(["transfer", str(tiny_analysis), "--out", str(out)]) == 0
-    s = ObservedStrategy.from_json(out.read_text())
+    s = ObservedStrategy.from_json(out.read_text())  # the strict reader: no extra key inside
     assert s.evidence["results_dir"] == str(tiny_analysis)
+    assert_records_installed_versions(sidecar(out), "scalegrasp transfer")
     assert set(s.sources) >= {"direct_min_d", "delta_theta_p_deg", "adjustment_shapes"}
     text = capsys.readouterr().out
     assert "changed vs the defaults:" in text and "SPCM ramp:" in text
