@@ -19,10 +19,10 @@ import numpy as np
 import pandas as pd
 
 from humanobs.exceptions import HumanobsError
-from scalegrasp_common.io import write_with
 from humanobs.manifest import SURFACES
 from humanobs.objects import SHAPES
 from humanobs.patterns import PATTERNS
+from scalegrasp_common.figstyle import new_figure, save_figure
 
 PATTERN_ORDER: tuple[str, ...] = PATTERNS
 """Canonical order of the grasp patterns (pattern-1 ... pattern-4, then DAM)."""
@@ -152,7 +152,7 @@ def _draw_section(ax: object, shape: str, surface: str) -> None:
 
 
 def plot_classification_map(counts: pd.DataFrame, path: str | Path, /, *,
-                            title: str | None = None, dpi: int = 150) -> None:
+                            title: str | None = None, dpi: int | None = None) -> list[Path]:
     """Draw the classification map (Fig. 2.3 style) and write it atomically.
 
     One panel per (shape, surface) present, rows = shapes, columns = surfaces; in each panel one
@@ -161,14 +161,17 @@ def plot_classification_map(counts: pd.DataFrame, path: str | Path, /, *,
 
     Args:
         counts: The output of :func:`pattern_counts` (:data:`COUNT_COLUMNS`).
-        path: Output image; the format follows the suffix (``.png``, ``.pdf``, ``.svg``).
+        path: Output image; the format follows the suffix (``.png``, ``.pdf``, ``.svg``); a
+            ``.png`` also gets a ``.pdf`` beside it (``scalegrasp_common.figstyle.save_figure``).
         title: Figure title (default: a description with the number of objects).
-        dpi: Resolution of raster output [dots per inch].
+        dpi: Resolution of raster output [dots per inch]; default the project's 150.
+
+    Returns:
+        The files written (the named one first).
 
     Raises:
         HumanobsError: ``counts`` lacks columns or is empty.
     """
-    from matplotlib.figure import Figure
     from matplotlib.patches import Patch
     from matplotlib.ticker import MaxNLocator
 
@@ -189,14 +192,14 @@ def plot_classification_map(counts: pd.DataFrame, path: str | Path, /, *,
     y_top = max(1, int(totals.max())) * 1.45
 
     n_rows, n_cols = len(shapes), len(surfaces)
-    fig = Figure(figsize=(4.6 * n_cols + 0.6, 2.5 * n_rows + 1.3), layout="constrained")
-    axes = fig.subplots(n_rows, n_cols, squeeze=False, sharey=True)
+    fig, axes = new_figure(n_rows, n_cols, width_in=4.2 * n_cols + 0.6,
+                           height_in=2.4 * n_rows + 1.2, squeeze=False, sharey=True)
     for r, shape in enumerate(shapes):
         for c, surface in enumerate(surfaces):
             ax = axes[r][c]
             sub = counts[(counts["object_shape"] == shape) & (counts["surface"] == surface)]
             objects = sub.drop_duplicates(keys)[[*keys, "d_h_mean"]].reset_index(drop=True)
-            ax.set_title(f"{shape}, {surface}", fontsize=10)
+            ax.set_title(f"{shape}, {surface}")
             icon = ax.inset_axes((0.015, 0.70, 0.13, 0.28))
             _draw_section(icon, shape, surface)
             ax.set_ylim(0, y_top)
@@ -231,10 +234,10 @@ def plot_classification_map(counts: pd.DataFrame, path: str | Path, /, *,
             if c == 0:
                 ax.set_ylabel("No. of subjects")
     handles = [Patch(facecolor=colors[p], label=_PATTERN_LABELS.get(p, p)) for p in patterns]
-    fig.legend(handles=handles, loc="outside lower center", frameon=False, fontsize=9,
+    fig.legend(handles=handles, loc="outside lower center", frameon=False,
                ncols=min(len(handles), 5 if n_cols > 1 else 3))
     n_objects = len(counts.drop_duplicates(keys))
     plural = "object" if n_objects == 1 else "objects"
     fig.suptitle(title or f"Grasp pattern classification map ({n_objects} {plural})",
-                 fontsize=12)
-    write_with(path, lambda tmp: fig.savefig(tmp, dpi=dpi))
+                 fontsize=11)
+    return save_figure(fig, path, dpi=dpi)

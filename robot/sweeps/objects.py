@@ -303,13 +303,10 @@ def plot_objects(
     when the DAM itself lifted the object, column ``lifted_in``, but no envelope followed); one
     panel per surface. With ``thesis`` (default: when every row is a ``dam`` row) each shape gets
     Fig. 5.1's stated size limit (:data:`FIG_5_1_MIN_D_OBJ`, dashed) and each panel the count of
-    cells that agree with it. Returns the written path."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from scalegrasp_common.io import atomic_path
+    cells that agree with it. The project style (:mod:`scalegrasp_common.figstyle`): 150 dpi, a
+    ``.pdf`` beside a ``.png``, markers not clipped, one legend under the panels with only the
+    kinds of cell drawn. Returns the written path."""
+    from scalegrasp_common.figstyle import new_figure, save_figure
 
     need = {"shape", "surface", "d_obj", "success"}
     missing = need - set(frame.columns)
@@ -321,8 +318,9 @@ def plot_objects(
     surfaces = list(dict.fromkeys(frame["surface"]))
     shapes = [s for s in DEFAULT_SHAPES if s in set(frame["shape"])]
     shapes += [s for s in dict.fromkeys(frame["shape"]) if s not in shapes]
-    fig, axes = plt.subplots(1, max(len(surfaces), 1), figsize=(4.2 * max(len(surfaces), 1), 4.0),
-                             squeeze=False, sharey=True)
+    n_panels = max(len(surfaces), 1)
+    fig, axes = new_figure(1, n_panels, width_in=3.6 * n_panels + 0.6, height_in=4.0,
+                           squeeze=False, sharey=True)
     for ax, surface in zip(axes[0], surfaces, strict=False):
         sub = frame[frame["surface"] == surface]
         for k, shape in enumerate(shapes):
@@ -334,13 +332,16 @@ def plot_objects(
             else:
                 dam_lift = bad["d_obj"] != bad["d_obj"]  # all False
             lift, rest = bad[dam_lift], bad[~dam_lift]
-            ax.scatter([k] * len(ok), ok["d_obj"], marker="o", facecolors="none",
-                       edgecolors="k", s=60, label="success" if k == 0 else None)
-            ax.scatter([k] * len(lift), lift["d_obj"], marker="^", facecolors="none",
-                       edgecolors="tab:red", s=50,
-                       label="lifted by the DAM, not enveloped" if k == 0 else None)
-            ax.scatter([k] * len(rest), rest["d_obj"], marker="x", c="k", s=50,
-                       label="failure" if k == 0 else None)
+            for cells, style in (
+                (ok, {"marker": "o", "facecolors": "none", "edgecolors": "k", "s": 60,
+                      "label": "success"}),
+                (lift, {"marker": "^", "facecolors": "none", "edgecolors": "tab:red", "s": 50,
+                        "label": "lifted by the DAM, not enveloped"}),
+                (rest, {"marker": "x", "c": "k", "s": 50, "label": "failure"}),
+            ):
+                if len(cells):  # a legend entry only for a kind of cell that is drawn
+                    ax.scatter([k] * len(cells), cells["d_obj"], clip_on=False, zorder=3,
+                               **style)
         ax.set_xticks(range(len(shapes)), shapes)
         ax.set_xlim(-0.5, len(shapes) - 0.5)
         head = f"{surface} (mu = {SURFACE_MU.get(surface, float('nan')):.1f})"
@@ -348,25 +349,22 @@ def plot_objects(
             _draw_fig51_limits(ax, shapes)
             hits, n = fig51_agreement(sub)
             head += f"\n{hits} / {n} cells as Fig. 5.1 states"
-        ax.set_title(head, fontsize=10)
+        ax.set_title(head)
+        ax.margins(y=0.08)
         ax.set_xlabel("shape")
         ax.grid(True, axis="y", alpha=0.3)
     axes[0][0].set_ylabel("d_obj = H_object / D_tip")
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    by_label = dict(zip(labels, handles, strict=True))
-    for ax in axes[0][1:]:
+    by_label: dict[str, Any] = {}
+    for ax in axes[0]:
         for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
             by_label.setdefault(lab, h)
     if by_label:
-        fig.legend(list(by_label.values()), list(by_label.keys()), loc="lower center",
-                   ncol=len(by_label), fontsize=8, frameon=False)
+        fig.legend(list(by_label.values()), list(by_label.keys()), loc="outside lower center",
+                   ncols=min(len(by_label), 4), frameon=False)
     if title:
         fig.suptitle(title)
-    fig.tight_layout(rect=(0, 0.06, 1, 1))
     out = Path(path)
-    with atomic_path(out) as tmp:
-        fig.savefig(tmp, format=out.suffix.lstrip(".") or "png", dpi=120)
-    plt.close(fig)
+    save_figure(fig, out)
     return out
 
 

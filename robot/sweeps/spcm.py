@@ -168,43 +168,54 @@ def plot_spcm_map(frame: Any, path: str | Path, /, *, alpha_deg: float, h_object
                   mass_kg: float = 0.04, title: str | None = None) -> Path:
     """Fig. 4.9-style figure: x = failure, triangle = lifted but no enveloping grasp, circle =
     success, over (delta_theta_p, k_theta) with a log k_theta axis; transfer's sufficient-condition
-    region (hatched, thick boundary) and CSM boundary (thin) when available."""
-    import matplotlib
+    region (hatched, thick pale boundary) and CSM region (light fill, dashed boundary) when
+    available, drawn by :func:`transfer.spcm_plots.draw_lift_regions`.
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    The project style (:mod:`scalegrasp_common.figstyle`): 150 dpi, a ``.pdf`` beside a
+    ``.png``. The axes reach half a cell beyond the outermost cells and markers are not clipped;
+    the legend, beside the axes, lists only what is drawn, and a note in the panel names the
+    analytic regions that are empty at these parameters and the side on which the object lifts.
+    Returns the named path.
+    """
+    from scalegrasp_common.figstyle import legend_outside, new_figure, save_figure
 
     path = Path(path)
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    fig, ax = new_figure(width_in=8.0, height_in=4.6)
     lm = analytic_lift_map(frame, alpha_deg=alpha_deg, h_object_mm=h_object_mm, mass_kg=mass_kg)
+    handles: list[Any] = []
     if lm is not None:
-        d, k = np.asarray(lm.delta_theta_p_deg), np.asarray(lm.k_theta_Nm_per_rad)
-        if np.asarray(lm.sufficient).any():
-            ax.contourf(d, k, np.asarray(lm.sufficient, float), levels=[0.5, 1.5],
-                        colors="none", hatches=["///"])
-            ax.contour(d, k, np.asarray(lm.sufficient, float), levels=[0.5], colors="k",
-                       linewidths=2.5)
-        if np.asarray(lm.csm).any():
-            ax.contour(d, k, np.asarray(lm.csm, float), levels=[0.5], colors="tab:purple",
-                       linewidths=1.0)
-        ax.plot([], [], "k-", lw=2.5, label="sufficient condition (transfer)")
-        ax.plot([], [], "-", color="tab:purple", lw=1.0, label="CSM boundary (transfer)")
+        from transfer.spcm_plots import draw_lift_regions, lift_note, place_note
+
+        drawn = draw_lift_regions(ax, lm, color="tab:purple", label="transfer")
+        handles.extend(drawn.handles)
+        place_note(ax, lift_note(drawn.sides, [("transfer", drawn.empty)]),
+                   [lm.sufficient, lm.csm])
     fail = frame[(frame["lifted"] == 0) & (frame["success"] == 0)]
     lift = frame[(frame["lifted"] == 1) & (frame["success"] == 0)]
     good = frame[frame["success"] == 1]
-    ax.scatter(fail["delta_theta_p_deg"], fail["k_theta_Nm_per_rad"], marker="x", c="tab:red",
-               label="failure in DAM")
-    ax.scatter(lift["delta_theta_p_deg"], lift["k_theta_Nm_per_rad"], marker="^",
-               facecolors="none", edgecolors="tab:orange", label="lifted, no enveloping grasp")
-    ax.scatter(good["delta_theta_p_deg"], good["k_theta_Nm_per_rad"], marker="o",
-               facecolors="none", edgecolors="tab:green", s=50, label="success")
+    styles = (
+        (fail, {"marker": "x", "c": "tab:red", "label": "failure in DAM"}),
+        (lift, {"marker": "^", "facecolors": "none", "edgecolors": "tab:orange",
+                "label": "lifted, no enveloping grasp"}),
+        (good, {"marker": "o", "facecolors": "none", "edgecolors": "tab:green", "s": 50,
+                "label": "success"}),
+    )
+    for cells, style in styles:
+        if len(cells):
+            handles.append(ax.scatter(cells["delta_theta_p_deg"], cells["k_theta_Nm_per_rad"],
+                                      clip_on=False, zorder=4, linewidths=1.3, **style))
     ax.set_yscale("log")
+    d = np.sort(frame["delta_theta_p_deg"].unique().astype(float))
+    k = np.sort(frame["k_theta_Nm_per_rad"].unique().astype(float))
+    if d.size:
+        pad_d = 0.5 * float(np.min(np.diff(d))) if d.size > 1 else 5.0
+        ax.set_xlim(d[0] - pad_d, d[-1] + pad_d)
+    if k.size:
+        pad_k = float(np.sqrt(np.min(k[1:] / k[:-1]))) if k.size > 1 else 2.0
+        ax.set_ylim(k[0] / pad_k, k[-1] * pad_k)
     ax.set_xlabel(r"$\Delta\theta_p$ [deg]")
     ax.set_ylabel(r"$k_\theta$ [N m/rad]")
     ax.set_title(title or rf"DAM by SPCM, $\alpha$ = {alpha_deg:g} deg, H = {h_object_mm:g} mm")
-    ax.legend(fontsize=7, loc="lower right", framealpha=0.85)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
+    legend_outside(ax, handles=handles)
+    save_figure(fig, path)
     return path

@@ -135,41 +135,53 @@ def torque_map(
 
 def plot_torque_map(frame: Any, path: str | Path, /, *, title: str | None = None) -> Path:
     """Fig. 2.15-style figure: one marker per outcome class over (tau1_norm, tau2_norm), the
-    success cells shaded; right panels: I_a and I_b per cell."""
-    import matplotlib
+    success cells shaded; right panels: I_a and I_b per cell.
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    The project style (:mod:`scalegrasp_common.figstyle`): 150 dpi, a ``.pdf`` beside a
+    ``.png``; markers are not clipped at the axes; the legend (only the outcome classes present)
+    is under the panels. Returns the named path.
+    """
+    from matplotlib.patches import Patch, Rectangle
+
+    from scalegrasp_common.figstyle import new_figure, save_figure
 
     path = Path(path)
     t1 = np.sort(frame["tau1_norm"].unique())
     t2 = np.sort(frame["tau2_norm"].unique())
-    fig, axes = plt.subplots(1, 3, figsize=(13.5, 4.9), gridspec_kw={"width_ratios": [1.2, 1, 1]})
+    fig, axes = new_figure(1, 3, width_in=12.0, height_in=4.3,
+                           gridspec_kw={"width_ratios": [1.2, 1, 1]})
     ax = axes[0]
     step1 = t1[1] - t1[0] if len(t1) > 1 else t1[0]
     step2 = t2[1] - t2[0] if len(t2) > 1 else t2[0]
+    n_ok = 0
     for _, row in frame[frame["success"] == 1].iterrows():
-        ax.add_patch(plt.Rectangle((row.tau1_norm - step1 / 2, row.tau2_norm - step2 / 2),
-                                   step1, step2, color="tab:green", alpha=0.15, lw=0))
+        ax.add_patch(Rectangle((row.tau1_norm - step1 / 2, row.tau2_norm - step2 / 2),
+                               step1, step2, color="tab:green", alpha=0.15, lw=0))
+        n_ok += 1
+    before = len(ax.collections)
     scatter_outcomes(ax, frame, "tau1_norm", "tau2_norm")
+    for marks in ax.collections[before:]:
+        marks.set_clip_on(False)  # a cell at the axis limit keeps its whole marker
     ax.set_xlabel(r"$\tau_1 / (m_B g l_1)$")
     ax.set_ylabel(r"$\tau_2 / (m_B g l_2) = \tau_3 / (m_B g l_3)$")
     ax.set_title(title or "torque map")
     ax.set_xlim(0, t1[-1] + step1 / 2)
     ax.set_ylim(0, t2[-1] + step2 / 2)
-    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3,
-              framealpha=0.8)
+    handles, labels = ax.get_legend_handles_labels()
+    if n_ok:
+        handles.append(Patch(color="tab:green", alpha=0.15, lw=0))
+        labels.append("success cell")
+    if handles:
+        fig.legend(handles, labels, loc="outside lower center", ncols=min(len(handles), 6),
+                   frameon=False)
     for axis, col, vmax in ((axes[1], "I_a", 2.0), (axes[2], "I_b", 4.0)):
         grid = frame.pivot(index="tau2_norm", columns="tau1_norm", values=col).to_numpy(float)
         im = axis.imshow(np.clip(grid, 0, vmax), origin="lower", cmap="viridis", vmin=0,
                          vmax=vmax, extent=(t1[0] - step1 / 2, t1[-1] + step1 / 2,
                                             t2[0] - step2 / 2, t2[-1] + step2 / 2),
-                         aspect="auto")
+                         aspect="auto", interpolation="nearest")
         fig.colorbar(im, ax=axis, shrink=0.85)
         axis.set_title(f"{col} (clipped at {vmax:g})")
         axis.set_xlabel(r"$\tau_1 / (m_B g l_1)$")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
+    save_figure(fig, path)
     return path

@@ -90,9 +90,15 @@ def test_missing_columns_and_bad_values_are_clear_errors():
 def test_plot_writes_a_nontrivial_png_atomically(tmp_path):
     counts = pattern_counts(make_trials())
     out = tmp_path / "map.png"
-    plot_classification_map(counts, out)
+    assert plot_classification_map(counts, out) == [out, tmp_path / "map.pdf"]
     data = out.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
-    assert [p.name for p in tmp_path.iterdir()] == ["map.png"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["map.pdf", "map.png"]
+    assert (tmp_path / "map.pdf").read_bytes().startswith(b"%PDF")
+    # 150 dpi (pHYs: pixels per metre), as every figure of the project
+    assert int.from_bytes(data[data.index(b"pHYs") + 4:][:4], "big") == round(150 / 0.0254)
+    again = tmp_path / "again" / "map.png"
+    plot_classification_map(counts, again)
+    assert again.read_bytes() == data, "same counts, same bytes"
     with pytest.raises(HumanobsError, match="no counts"):
         plot_classification_map(counts.iloc[:0], tmp_path / "empty.png")
