@@ -45,6 +45,10 @@ the joint angles it measures; it knows nothing of the task):
   operator places the hand, nothing is sensed.
 * **Time.** Real time, from the first frame; NaN samples (lost markers) are filled by linear
   interpolation in time (held at the ends).
+
+This is the ``joint_copy`` baseline of ``scalegrasp compare``; :mod:`scalegrasp.retarget_position`
+is the stronger ``position_retarget`` one (links placed where the human's are, scaled to the
+robot's size, replayed contact-aware).
 """
 
 from __future__ import annotations
@@ -127,7 +131,13 @@ class Retargeted:
     start_z_mm: float
 
 
-def _column(kin: pd.DataFrame, name: str) -> np.ndarray:
+def kinematics_column(kin: pd.DataFrame, name: str, /) -> np.ndarray:
+    """Column ``name`` of a kinematics table as floats, NaN gaps filled by linear interpolation in
+    the row order (held at the ends).
+
+    Raises:
+        ScalegraspError: the column is missing or has no finite value.
+    """
     if name not in kin.columns:
         raise ScalegraspError(f"kinematics table has no column {name!r} (needed for retargeting)")
     v = pd.to_numeric(kin[name], errors="coerce").to_numpy(dtype=float)
@@ -198,8 +208,8 @@ def retarget_angles(
     off = math.radians(opt.base_offset_deg)
     lo, hi = np.radians(opt.joint_range_deg)
     chains = {
-        -1: np.radians(np.column_stack([_column(kin, c) for c in INDEX_ANGLES])),
-        +1: np.radians(np.column_stack([_column(kin, c) for c in THUMB_ANGLES])),
+        -1: np.radians(np.column_stack([kinematics_column(kin, c) for c in INDEX_ANGLES])),
+        +1: np.radians(np.column_stack([kinematics_column(kin, c) for c in THUMB_ANGLES])),
     }
     n_t = len(kin)
     out = np.full((n_t, hand.n_fingers, max(f.n_joints for f in hand.fingers)), np.nan)
@@ -214,8 +224,8 @@ def chain_length_mm(kin: pd.DataFrame, markers: tuple[str, ...], /) -> float:
     """Median over the frames of the summed segment lengths along ``markers`` [mm]."""
     total = np.zeros(len(kin))
     for a, b in zip(markers[:-1], markers[1:], strict=True):
-        dx = _column(kin, f"{b}_x_mm") - _column(kin, f"{a}_x_mm")
-        dy = _column(kin, f"{b}_y_mm") - _column(kin, f"{a}_y_mm")
+        dx = kinematics_column(kin, f"{b}_x_mm") - kinematics_column(kin, f"{a}_x_mm")
+        dy = kinematics_column(kin, f"{b}_y_mm") - kinematics_column(kin, f"{a}_y_mm")
         total += np.hypot(dx, dy)
     length = float(np.median(total))
     if not length > 0:
@@ -227,7 +237,7 @@ def human_table_y_mm(kin: pd.DataFrame, centroid_height_mm: float, /, *, frames:
     """Table height in the recording's frame [mm]: the object's centre ``pB_y_mm`` at rest (median
     of the first ``frames`` frames) minus its centroid height above the table ``centroid_height_mm``
     (see :class:`humanobs.objects.ObjectGeometry`)."""
-    py = _column(kin, "pB_y_mm")[: max(1, frames)]
+    py = kinematics_column(kin, "pB_y_mm")[: max(1, frames)]
     return float(np.median(py)) - float(centroid_height_mm)
 
 
@@ -320,15 +330,16 @@ def retarget(
     opt = options or RetargetOptions()
     if len(kin) < 2:
         raise ScalegraspError(f"kinematics table has {len(kin)} frame(s); need at least 2")
-    t = _column(kin, "time_s")
+    t = kinematics_column(kin, "time_s")
     q = retarget_angles(kin, hand, options=opt)
     index_mm = chain_length_mm(kin, INDEX_CHAIN)
     thumb_mm = chain_length_mm(kin, THUMB_CHAIN)
     robot_mm = float(np.mean([f.length_mm for f in hand.fingers]))
     s = robot_mm / index_mm
-    wrist = _column(kin, "wrist_y_mm")
+    wrist = kinematics_column(kin, "wrist_y_mm")
     dz = s * (wrist - wrist[0])
-    mcp0 = 0.5 * (_column(kin, "index_mcp_y_mm")[0] + _column(kin, "thumb_mp_y_mm")[0])
+    mcp0 = 0.5 * (kinematics_column(kin, "index_mcp_y_mm")[0]
+                  + kinematics_column(kin, "thumb_mp_y_mm")[0])
     desired = s * (mcp0 - float(human_table_y_mm))
     z_high = default_hand_z0_mm(hand, column) if z_high_mm is None else float(z_high_mm)
     z0 = clear_start_height_mm(hand, column, q[0], desired, z_high_mm=z_high,

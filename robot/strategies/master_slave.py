@@ -11,7 +11,15 @@ and hand-mount height offsets ``hand_dz_mm`` (T,) [mm] from the start height ``s
    where the master started, placed over the object (the operator's job, not sensed).
 2. ``follow``: once per control period every joint is position-controlled towards the trajectory
    linearly interpolated at the elapsed time, and the hand mount towards the interpolated height.
-   Nothing is sensed or adapted: a master-slave system just follows.
+   Without :class:`ContactHold` nothing is sensed or adapted: a master-slave system just follows.
+   With it (``contact=ContactHold()``) the follow is *contact-aware*, from the robot's own sensors
+   only: a joint whose torque sensor reads more than ``tau_detect_Nm`` in the direction its
+   command is ahead of its encoder by at least ``lag_detect_rad``, for ``periods`` control periods
+   in a row, is blocked by a contact; it then stops driving through it and presses with a bounded
+   constant torque (the thesis' normalised torques ``tau_norm`` for the object mass, each finger
+   its ``k_theta_scale`` share, :func:`robot.strategies.base.normalised_torques_Nm`) until the
+   master's command retreats behind the encoder (the master opens), when position control
+   resumes. While the palm's tactile sensor is on, the hand mount does not descend further.
 3. ``hold``: the last sample is held for ``hold_s``.
 4. ``table_down``: the table slider is lowered (:class:`~robot.strategies.sliding.ReleaseCheck`),
    the final check every strategy ends with, so that :func:`robot.simulate.simulate` judges the
@@ -25,9 +33,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from robot.driver import HandDriver, PositionCommand
+from robot.driver import HandDriver, PositionCommand, TorqueCommand
 from robot.exceptions import InvalidCommand
-from robot.strategies.base import PhaseLog, Strategy, check_positive, lower_table, wait_until
+from robot.strategies.base import (
+    PhaseLog,
+    Strategy,
+    check_positive,
+    lower_table,
+    normalised_torques_Nm,
+    wait_until,
+)
 from robot.strategies.finish import ReleaseCheck
 
 
@@ -102,6 +117,37 @@ class JointTrajectory:
 
 
 @dataclass(frozen=True)
+class ContactHold:
+    """Contact-aware following for :class:`MasterSlave` (module docstring, phase 2).
+
+    Attributes:
+        tau_detect_Nm: Torque-sensor reading, in the direction the command is ahead, above which a
+            lagging joint counts as blocked [N m] (free motion reads < 0.05 N m).
+        lag_detect_rad: Least lag of the encoder behind the command for a blocked joint [rad].
+        periods: Consecutive control periods both conditions must hold [-].
+        tau_norm: Normalised press torques per joint (the last repeats), as
+            :func:`robot.strategies.base.normalised_torques_Nm` (the thesis' direct grasp: 2, 1.5).
+        mass_kg: Object mass the press torques are normalised with [kg].
+        hold_on_palm: Stop the hand mount's descent while the palm's tactile sensor is on.
+    """
+
+    tau_detect_Nm: float = 0.1
+    lag_detect_rad: float = math.radians(2.0)
+    periods: int = 3
+    tau_norm: tuple[float, ...] = (2.0, 1.5)
+    mass_kg: float = 0.04
+    hold_on_palm: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("tau_detect_Nm", "lag_detect_rad", "mass_kg"):
+            check_positive(name, getattr(self, name))
+        if isinstance(self.periods, bool) or not isinstance(self.periods, int) or self.periods < 1:
+            raise InvalidCommand(f"`periods` must be an integer >= 1, got {self.periods!r}")
+        if not self.tau_norm or not all(math.isfinite(t) and t > 0 for t in self.tau_norm):
+            raise InvalidCommand(f"`tau_norm` must be positive numbers, got {self.tau_norm!r}")
+
+
+@dataclass(frozen=True)
 class MasterSlave(Strategy):
     """Replay a :class:`JointTrajectory` with position control (the master-slave baseline).
 
@@ -114,6 +160,7 @@ class MasterSlave(Strategy):
             is far above any recorded wrist speed, so the set-point lands on every sample.
         hold_s: Time the last sample is held before the table is lowered [s].
         release: The final table-lowering check.
+        contact: Contact-aware following (:class:`ContactHold`); ``None`` = the plain replay.
     """
 
     trajectory: JointTrajectory
@@ -123,6 +170,7 @@ class MasterSlave(Strategy):
     hand_speed_mm_per_s: float = 1000.0
     hold_s: float = 0.3
     release: ReleaseCheck = ReleaseCheck()
+    contact: ContactHold | None = None
 
     name = "master_slave"
 
@@ -136,6 +184,10 @@ class MasterSlave(Strategy):
             check_positive(name, getattr(self, name))
         if not (math.isfinite(self.hold_s) and self.hold_s >= 0):
             raise InvalidCommand(f"`hold_s` must be >= 0, got {self.hold_s!r}")
+        if self.contact is not None and not isinstance(self.contact, ContactHold):
+            raise InvalidCommand(
+                f"`contact` must be a ContactHold or None, got {type(self.contact).__name__}"
+            )
 
     def _check_shape(self, driver: HandDriver) -> None:
         hand = driver.hand
@@ -177,14 +229,29 @@ class MasterSlave(Strategy):
         n = int(math.floor(traj.duration_s / period + 1e-9)) + 1
         q_path, dz_path = traj.at(np.arange(1, n + 1) * period)
         err = np.zeros(n)
+        follower = None if self.contact is None else _ContactFollower(driver, self.contact, mask)
         with log.phase(driver, "follow"):
             for k in range(n):
-                self._command(driver, q_path[k])
-                driver.move_hand(z0 + float(dz_path[k]), speed_mm_per_s=self.hand_speed_mm_per_s)
+                z_cmd = z0 + float(dz_path[k])
+                if follower is None:
+                    self._command(driver, q_path[k])
+                else:
+                    follower.command(driver, q_path[k])
+                    if self.contact is not None and self.contact.hold_on_palm \
+                            and driver.palm_contact():
+                        z_cmd = max(z_cmd, driver.hand_z_mm())
+                driver.move_hand(z_cmd, speed_mm_per_s=self.hand_speed_mm_per_s)
                 driver.wait(period)
                 q_now = driver.joint_angles_rad()
-                err[k] = float(np.max(np.abs(q_now[mask] - q_path[k][mask])))
+                free = mask if follower is None else mask & ~follower.latched
+                err[k] = float(np.max(np.abs(q_now[free] - q_path[k][free]))) if free.any() \
+                    else 0.0
         log.notes["follow_samples"] = n
+        if follower is not None:
+            log.notes["contact_joints"] = int(follower.ever.sum())
+            log.notes["contact_joints_at_end"] = int(follower.latched.sum())
+            if follower.first_s is not None:
+                log.notes["first_contact_s"] = follower.first_s
         log.notes["track_err_max_deg"] = float(np.degrees(err.max()))
         log.notes["track_err_rms_deg"] = float(np.degrees(np.sqrt(np.mean(err**2))))
         with log.phase(driver, "hold"):
@@ -192,3 +259,41 @@ class MasterSlave(Strategy):
         with log.phase(driver, "table_down"):
             r = self.release
             lower_table(driver, drop_mm=r.drop_mm, speed_mm_per_s=r.speed_mm_per_s, hold_s=r.hold_s)
+
+
+class _ContactFollower:
+    """The per-joint contact latch of :class:`ContactHold` (state of one follow phase)."""
+
+    def __init__(self, driver: HandDriver, hold: ContactHold, mask: np.ndarray, /) -> None:
+        self.hold = hold
+        self.mask = mask
+        self.press_Nm = normalised_torques_Nm(driver, hold.tau_norm, hold.mass_kg)
+        self.count = np.zeros(mask.shape, dtype=int)
+        self.latched = np.zeros(mask.shape, dtype=bool)
+        self.ever = np.zeros(mask.shape, dtype=bool)
+        self.sign = np.zeros(mask.shape)
+        self.first_s: float | None = None
+
+    def command(self, driver: HandDriver, target: np.ndarray, /) -> None:
+        h = self.hold
+        ahead = np.where(self.mask, target - driver.joint_angles_rad(), 0.0)
+        tau = np.nan_to_num(driver.joint_torques_Nm())
+        sgn = np.sign(ahead)
+        blocked = self.mask & (np.abs(ahead) >= h.lag_detect_rad) & (tau * sgn >= h.tau_detect_Nm)
+        self.count = np.where(blocked, self.count + 1, 0)
+        new = ~self.latched & (self.count >= h.periods)
+        released = self.latched & (ahead * self.sign < 0)  # the master opened past the encoder
+        self.sign = np.where(new, sgn, self.sign)
+        self.latched = (self.latched | new) & ~released
+        self.count[released] = 0
+        if new.any():
+            self.ever |= new
+            if self.first_s is None:
+                self.first_s = driver.time_s()
+        for i, f in enumerate(driver.hand.fingers):
+            for j in range(f.n_joints):
+                if self.latched[i, j]:
+                    cmd = TorqueCommand(float(self.sign[i, j] * self.press_Nm[i, j]))
+                else:
+                    cmd = PositionCommand(float(target[i, j]))
+                driver.command(i, j, cmd)

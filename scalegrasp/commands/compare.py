@@ -1,9 +1,11 @@
-"""``scalegrasp compare``: master-slave replay of the human trials vs strategy transfer, on the
-same objects at the same normalised size (d_robot = d_h), on the simulated hand.
+"""``scalegrasp compare``: two master-slave baselines (joint copy; position retargeting with
+contact-aware replay) vs strategy transfer, on the same objects at the same normalised size
+(d_robot = d_h), on the simulated hand.
 
-Writes ``CMP_DIR/comparison.csv`` (one row per run), ``CMP_DIR/summary.csv`` (success rate per
-object class and method) and ``CMP_DIR/comparison.png`` (grouped bars), and prints the summary.
-See :mod:`scalegrasp.compare`.
+Writes into CMP_DIR ``comparison.csv`` (one row per run, with its outcome label and why),
+``summary.csv`` (per object class and method), ``summary_by_bin.csv`` (per d_h bin, shape and
+method), ``outcomes.csv`` (outcome-label counts) and ``comparison.png`` + ``.pdf``, and prints the
+summary. See :mod:`scalegrasp.compare`.
 """
 
 from __future__ import annotations
@@ -15,9 +17,11 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     import pandas as pd
 
+METHODS_DEFAULT: tuple[str, ...] = ("joint_copy", "position_retarget", "transfer")
+
 NAME = "compare"
-HELP = ("master-slave replay of the recorded trials vs strategy transfer on the simulated hand "
-        "-> comparison.csv, summary.csv, comparison.png")
+HELP = ("master-slave baselines (joint copy, position retargeting) vs strategy transfer on the "
+        "simulated hand -> comparison.csv, summary*.csv, outcomes.csv, comparison.png/.pdf")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -35,6 +39,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(default: derived from RESULTS itself)")
     parser.add_argument("--default-strategy", action="store_true",
                         help="plan strategy transfer with the thesis defaults instead")
+    parser.add_argument("--methods", default=",".join(METHODS_DEFAULT), metavar="M,M",
+                        help="comma-separated methods to run (default: "
+                             f"{','.join(METHODS_DEFAULT)})")
+    parser.add_argument("--no-contact-aware", action="store_true",
+                        help="replay the position retargeting with pure position control "
+                             "(default: contact-aware)")
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
 
 
@@ -46,7 +56,7 @@ def format_summary(summary: pd.DataFrame, /) -> str:
     if summary.empty:
         return "(no runs)"
     head = f"{'shape':<10} {'surface':<7} {'L_o mm':>7} {'d_h':>5}"
-    lines = [head + "".join(f"  {m:>20}" for m in METHODS)]
+    lines = [head + "".join(f"  {m:>17}" for m in METHODS)]
     for key, g in summary.groupby(list(CLASS_COLUMNS), sort=False):
         shape, surface, circ = key
         line = f"{shape:<10} {surface:<7} {circ:>7g} {g['d_h_mean'].iloc[0]:>5.2f}"
@@ -55,7 +65,7 @@ def format_summary(summary: pd.DataFrame, /) -> str:
             n = int(r["n"].iloc[0]) if len(r) else 0
             cell = f"{int(r['n_success'].iloc[0])}/{n} ({r['success_rate'].iloc[0]:.0%})" if n \
                 else "-"
-            line += f"  {cell:>20}"
+            line += f"  {cell:>17}"
         lines.append(line)
     tot = summary.groupby("method", sort=False)[["n", "n_success", "n_error"]].sum()
     parts = []
@@ -65,6 +75,21 @@ def format_summary(summary: pd.DataFrame, /) -> str:
             parts.append(f"{method} {k}/{n} ({k / n:.0%})" if n else f"{method} -")
             parts[-1] += f", {e} error" if e else ""
     lines.append("total: " + "; ".join(parts))
+    return "\n".join(lines)
+
+
+def format_outcomes(outcomes: pd.DataFrame, /) -> str:
+    """One line per method: how its runs ended (outcome label: count)."""
+    from scalegrasp.compare import METHODS, OUTCOME_LABELS
+
+    lines = []
+    for method in METHODS:
+        g = outcomes[outcomes["method"] == method]
+        if g.empty:
+            continue
+        tot = g.groupby("outcome_label")["n"].sum()
+        cells = [f"{k} {int(tot[k])}" for k in OUTCOME_LABELS if k in tot.index]
+        lines.append(f"{method}: " + ", ".join(cells))
     return "\n".join(lines)
 
 
@@ -81,12 +106,19 @@ def run(args: argparse.Namespace) -> int:
         from scalegrasp.derive import read_strategy
 
         observed = read_strategy(args.strategy)
+    methods = tuple(m.strip() for m in str(args.methods).split(",") if m.strip())
+    bad = [m for m in methods if m not in METHODS_DEFAULT]
+    if bad or not methods:
+        raise ScalegraspError(f"--methods: unknown method(s) {bad or [args.methods]}; valid: "
+                              f"{', '.join(METHODS_DEFAULT)}")
     res = compare(args.results, args.out, hand=hand, workers=args.workers,
                   max_trials_per_class=args.max_trials_per_class,
-                  options=CompareOptions(max_sim_s=args.max_sim_s),
+                  options=CompareOptions(max_sim_s=args.max_sim_s, methods=methods,
+                                         contact_aware=not args.no_contact_aware),
                   progress=not args.no_progress, observed=observed,
                   derive=not args.default_strategy)
     print(format_summary(res.summary))
+    print(format_outcomes(res.outcomes))
     runs = res.comparison
     print(f"compare: {len(runs)} runs in {res.wall_s:.1f} s (mean {runs['wall_s'].mean():.2f} s "
           f"per run); outputs in {args.out}")

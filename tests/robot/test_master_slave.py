@@ -10,7 +10,7 @@ import pytest
 from robot.exceptions import InvalidCommand
 from robot.mujoco_hand import MujocoHand
 from robot.simulate import run_strategy
-from robot.strategies.master_slave import JointTrajectory, MasterSlave
+from robot.strategies.master_slave import ContactHold, JointTrajectory, MasterSlave
 from transfer.column import Column, section_from_height
 from transfer.hand import Hand
 
@@ -98,3 +98,76 @@ def test_wrong_hand_shape_is_rejected() -> None:
                            hand_dz_mm=np.zeros(2))
     with pytest.raises(InvalidCommand, match="2 fingers"):
         run_strategy(driver, MasterSlave(traj))
+
+
+def _closing(reopen: bool) -> JointTrajectory:
+    """All fingers pointing down beside a 40 mm cylinder curl their distal joints onto it in
+    0.8 s (and, with ``reopen``, open again from 1.5 s to 2.1 s)."""
+    t = np.arange(0.0, (2.4 if reopen else 1.5) + 1e-9, 1.0 / 30.0)
+    s = np.clip(t / 0.8, 0.0, 1.0)
+    if reopen:
+        s = np.where(t > 1.5, np.clip(1.0 - (t - 1.5) / 0.6, 0.0, 1.0), s)
+    q = np.stack([np.full_like(t, math.pi / 2), math.radians(80.0) * s,
+                  math.radians(60.0) * s], axis=-1)
+    return JointTrajectory(time_s=t, joint_rad=np.repeat(q[:, None, :], 3, axis=1),
+                           hand_dz_mm=np.zeros_like(t), start_z_mm=125.0)
+
+
+class _ForceRecorder:
+    def __init__(self) -> None:
+        self.t: list[float] = []
+        self.tau: list[np.ndarray] = []
+        self.q: list[np.ndarray] = []
+        self.x: list[float] = []
+
+    def __call__(self, driver: MujocoHand) -> None:
+        from robot.success import object_pose
+
+        self.t.append(driver.time_s())
+        self.tau.append(driver.joint_torques_Nm())
+        self.q.append(driver.joint_angles_rad())
+        self.x.append(object_pose(driver).x_mm)
+
+
+def _run_closing(contact: ContactHold | None, reopen: bool = False) -> tuple:
+    hand = Hand.thesis()
+    driver = MujocoHand(hand, Column.from_mu(section_from_height("circle", 40.0), 0.5),
+                        time_limit_s=10.0)
+    rec = _ForceRecorder()
+    driver.add_observer(rec)
+    res = run_strategy(driver, MasterSlave(_closing(reopen), contact=contact))
+    follow = next(p for p in res.phases if p.phase == "follow")
+    t = np.array(rec.t)
+    inside = t <= follow.t_end_s + 1e-9
+    return res, np.array(rec.tau)[inside], np.array(rec.q)[inside], np.array(rec.x)[inside]
+
+
+def test_contact_hold_presses_with_a_bounded_torque_instead_of_pushing_through() -> None:
+    """Plain position control drives the links through the contact at the torque limit and
+    flings the object away; contact-aware following detects the blocked joint from its torque
+    sensor and presses with the normalised torque (tau_norm * m g l, k_theta_scale share)."""
+    plain, tau_p, _, x_p = _run_closing(None)
+    hold = ContactHold()
+    aware, tau_a, _, x_a = _run_closing(hold)
+    assert float(np.abs(tau_p).max()) == pytest.approx(0.5, abs=0.01)  # the actuator limit
+    assert float(np.abs(x_p).max()) > 200.0  # pushed far away
+    assert aware.notes["contact_joints"] >= 1
+    press_max = max(hold.tau_norm) * hold.mass_kg * 9.81 * 0.040  # link 1 is the longest
+    assert float(np.abs(tau_a[-20:]).max()) <= press_max + 1e-9  # pressing, bounded
+    assert float(np.abs(x_a).max()) < 0.25 * float(np.abs(x_p).max())
+
+
+def test_contact_hold_releases_when_the_master_opens() -> None:
+    res, _, q, _ = _run_closing(ContactHold(), reopen=True)
+    assert res.notes["contact_joints"] >= 1
+    assert res.notes["contact_joints_at_end"] == 0  # back to position control
+    np.testing.assert_allclose(q[-1][:, 1:], 0.0, atol=math.radians(3.0))  # followed it open
+
+
+def test_contact_hold_rejects_bad_settings() -> None:
+    with pytest.raises(InvalidCommand):
+        ContactHold(periods=0)
+    with pytest.raises(InvalidCommand):
+        ContactHold(tau_norm=())
+    with pytest.raises(InvalidCommand):
+        MasterSlave(_closing(False), contact="yes")  # type: ignore[arg-type]

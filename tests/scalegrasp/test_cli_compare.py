@@ -5,19 +5,28 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
 from scalegrasp.cli import main
 from scalegrasp.compare import (
+    BIN_SUMMARY_COLUMNS,
     COMPARISON_COLUMNS,
     METHODS,
+    OUTCOME_COUNT_COLUMNS,
+    OUTCOME_LABELS,
     SUMMARY_COLUMNS,
     CompareOptions,
+    count_outcomes,
+    d_h_bin,
     make_tasks,
+    outcome_label,
     robot_column,
     run_compare_task,
     select_trials,
+    summarize_by_bin,
+    why_text,
 )
 from scalegrasp.errors import ScalegraspError
 from transfer.hand import Hand
@@ -47,8 +56,8 @@ def test_compare_writes_table_summary_and_figure(two_trials: Path, tmp_path: Pat
     assert main(["compare", str(two_trials), "--out", str(out), "--max-sim-s", "20",
                  "--no-progress"]) == 0
     printed = capsys.readouterr().out
-    assert "master_slave" in printed and "total:" in printed
-    cmp = pd.read_csv(out / "comparison.csv")
+    assert "joint_copy" in printed and "position_retarget" in printed and "total:" in printed
+    cmp = pd.read_csv(out / "comparison.csv", keep_default_na=False, na_values=[""])
     assert tuple(cmp.columns) == COMPARISON_COLUMNS
     assert len(cmp) == 3 * len(METHODS)
     assert set(cmp["method"]) == set(METHODS)
@@ -56,8 +65,15 @@ def test_compare_writes_table_summary_and_figure(two_trials: Path, tmp_path: Pat
     assert set(good["status"]) <= {"ok", "timeout", "unstable", "unreachable", "aborted"}
     assert (good["d_robot"] - good["d_h"]).abs().max() < 1e-9  # same normalised size
     assert (good["wall_s"] > 0).all() and (good["sim_s"] <= 20.0 + 1e-6).all()
+    assert set(cmp["outcome_label"]) <= set(OUTCOME_LABELS)
+    assert (cmp["why"].str.len() > 10).all()  # every run explained
+    assert ((good["outcome_label"] == "enveloped") == good["success"].astype(bool)).all()
+    assert set(good["d_h_bin"]) <= {"small", "medium", "large"}
+    pr = good[good["method"] == "position_retarget"]
+    assert (pr["retarget_s"] > 0).all() and (pr["tip_error_mm"] >= 0).all()
     bad = cmp[cmp["trial_id"] == "zz_bad_surface"]
     assert list(bad["status"]) == ["error"] * len(METHODS)
+    assert list(bad["outcome_label"]) == ["error"] * len(METHODS)
     assert bad["message"].str.contains("wood").all()
     summ = pd.read_csv(out / "summary.csv")
     assert tuple(summ.columns) == SUMMARY_COLUMNS
@@ -66,18 +82,79 @@ def test_compare_writes_table_summary_and_figure(two_trials: Path, tmp_path: Pat
     assert int(summ["n"].sum()) == len(good)
     assert int(summ["n_error"].sum()) == len(bad)
     assert (summ["n_success"] <= summ["n"]).all()
+    by_bin = pd.read_csv(out / "summary_by_bin.csv")
+    assert tuple(by_bin.columns) == BIN_SUMMARY_COLUMNS
+    assert int(by_bin["n"].sum()) == len(good) and int(by_bin["n_error"].sum()) == len(bad)
+    outcomes = pd.read_csv(out / "outcomes.csv")
+    assert tuple(outcomes.columns) == OUTCOME_COUNT_COLUMNS
+    assert int(outcomes["n"].sum()) == len(cmp)
     png = (out / "comparison.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
+    assert (out / "comparison.pdf").read_bytes()[:5] == b"%PDF-"
 
 
-def test_master_slave_run_is_deterministic(two_trials: Path) -> None:
+@pytest.mark.parametrize("method", ["joint_copy", "position_retarget"])
+def test_baseline_runs_are_deterministic(two_trials: Path, method: str) -> None:
     trials = select_trials(pd.read_csv(two_trials / "trials.csv")).head(1)
-    opt = CompareOptions(max_sim_s=8.0, methods=("master_slave",))
+    opt = CompareOptions(max_sim_s=8.0, methods=(method,))
     task = make_tasks(two_trials, trials, Hand.thesis(), opt)[0]
     a, b = run_compare_task(task), run_compare_task(task)
-    a.pop("wall_s"), b.pop("wall_s")
+    for r in (a, b):
+        r.pop("wall_s"), r.pop("retarget_s")
     assert pd.Series(a).equals(pd.Series(b))  # NaN-aware, every field identical
-    assert a["method"] == "master_slave" and a["status"] in ("ok", "timeout", "unstable")
+    assert a["method"] == method and a["status"] in ("ok", "timeout", "unstable")
+    assert a["outcome_label"] in OUTCOME_LABELS and a["why"]
+
+
+def test_d_h_bins_follow_the_dissertation() -> None:
+    """Sec. 2.2.2: small 0.26 <= d_h < 0.5, medium 0.5 <= d_h < 1.0, large 1.0 <= d_h < 2.8."""
+    assert [d_h_bin(d) for d in (0.2, 0.26, 0.499, 0.5, 0.999, 1.0, 2.79, 3.0)] == [
+        "small", "small", "small", "medium", "medium", "large", "large", "large"]
+    assert d_h_bin(float("nan")) == ""
+
+
+@pytest.mark.parametrize(("row", "label"), [
+    ({"status": "ok", "outcome": "enveloped", "success": True}, "enveloped"),
+    ({"status": "ok", "outcome": "fingertip", "success": False}, "held_not_enveloped"),
+    ({"status": "ok", "outcome": "dropped"}, "dropped"),
+    ({"status": "ok", "outcome": "on_table", "object_dx_mm": -118.0}, "pushed_away"),
+    ({"status": "ok", "outcome": "on_table", "object_dx_mm": 3.0}, "not_lifted"),
+    ({"status": "ok", "outcome": "on_table", "object_dx_mm": 0.0, "_touched": False},
+     "untouched"),
+    ({"status": "unreachable"}, "unreachable"),
+    ({"status": "timeout", "outcome": "fingertip"}, "timeout"),
+    ({"status": "weird"}, "error"),
+])
+def test_outcome_labels(row: dict, label: str) -> None:
+    assert outcome_label(row) == label
+
+
+def test_why_explains_the_failed_condition() -> None:
+    row = {"status": "ok", "outcome": "on_table", "object_dx_mm": -118.0,
+           "_reason": "I_a = 19.80 > I_ae = 0.95; finger(s) [0, 1, 2] do not reach below p_B"}
+    why = why_text(row)
+    assert "pushed 118 mm" in why and "do not reach below the object's centre" in why
+    far = why_text({"status": "ok", "outcome": "fingertip", "tip_error_mm": 12.3})
+    assert "12 mm" in far
+
+
+def test_bin_summary_and_outcome_counts_add_up() -> None:
+    rows = [{"d_h_bin": b, "object_shape": sh, "method": m, "status": st, "success": ok,
+             "outcome_label": lab}
+            for b, sh, m, st, ok, lab in [
+                ("small", "circle", "transfer", "ok", True, "enveloped"),
+                ("small", "circle", "transfer", "ok", False, "dropped"),
+                ("small", "circle", "joint_copy", "ok", False, "pushed_away"),
+                ("large", "hexagon", "joint_copy", "error", False, "error")]]
+    cmp = pd.DataFrame(rows)
+    by_bin = summarize_by_bin(cmp)
+    got = {(r.d_h_bin, r.method): (r.n, r.n_success, r.n_error, r.outcomes)
+           for r in by_bin.itertuples()}
+    assert got[("small", "transfer")] == (2, 1, 0, "enveloped:1;dropped:1")
+    assert got[("large", "joint_copy")] == (0, 0, 1, "error:1")
+    assert list(by_bin["method"][:2]) == ["joint_copy", "transfer"]  # METHODS order
+    counts = count_outcomes(cmp)
+    assert int(counts["n"].sum()) == len(cmp)
 
 
 def test_robot_object_has_the_trials_normalised_size() -> None:
@@ -103,3 +180,37 @@ def test_missing_results_dir_is_a_user_error(tmp_path: Path,
                                              capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["compare", str(tmp_path / "nope"), "--out", str(tmp_path / "o")]) == 2
     assert "trials.csv" in capsys.readouterr().err
+
+
+def test_figure_of_many_classes_has_readable_labels_and_counts() -> None:
+    """28 object classes (the issue's case): grouped by d_h bin and shape, tick labels do not
+    overlap, every bar carries its k/n and both panels have legends."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from scalegrasp.compare import comparison_figure
+
+    rng = np.random.default_rng(0)
+    shapes = ["circle", "hexagon", "rectangle", "triangle"]
+    rows = []
+    for i in range(28):
+        d, shape = float(rng.uniform(0.26, 2.7)), shapes[i % 4]
+        for m in METHODS:
+            lab = str(rng.choice(["enveloped", "held_not_enveloped", "dropped", "pushed_away"]))
+            rows.append({"d_h_bin": d_h_bin(d), "object_shape": shape, "method": m,
+                         "status": "ok", "success": lab == "enveloped", "outcome_label": lab})
+    cmp = pd.DataFrame(rows)
+    by_bin = summarize_by_bin(cmp)
+    fig = comparison_figure(by_bin, count_outcomes(cmp))
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    fig.draw(renderer)
+    ax, bx = fig.axes[:2]
+    for axis in (ax, bx):
+        boxes = [t.get_window_extent(renderer) for t in axis.get_xticklabels() if t.get_text()]
+        assert len(boxes) >= 3
+        for a, b in zip(boxes[:-1], boxes[1:], strict=True):
+            assert a.x1 <= b.x0 + 0.5  # left to right, no overlap
+        assert axis.get_legend() is not None
+    counts = {t.get_text() for t in ax.texts if "/" in t.get_text()}
+    expected = {f"{r.n_success}/{r.n}" for r in by_bin.itertuples()}
+    assert expected <= counts
+    assert len(ax.get_legend().get_texts()) == len(METHODS)
