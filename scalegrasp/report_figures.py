@@ -6,8 +6,9 @@
   surface (dissertation Fig. 5.5 style);
 * :func:`extract_frames` and :func:`plot_frames`: still frames of a rendered grasp video.
 
-Figures are written atomically (``scalegrasp_common.io.write_with``); matplotlib and OpenCV are imported
-when drawing.
+Figures use the project style (:mod:`scalegrasp_common.figstyle`: ``new_figure`` and
+``save_figure``, which writes the PNG and a PDF beside it, atomically); matplotlib and OpenCV are
+imported when drawing.
 """
 
 from __future__ import annotations
@@ -117,13 +118,12 @@ def plot_success_map(results: pd.DataFrame, path: str | Path, /, *,
 
     O (green) = success, X (red) = failure, triangle (grey) = the run raised an error; under each
     marker the strategy that ran last. Needs columns shape, surface, d_obj, success (and
-    optionally executed, status).
+    optionally executed, status). Written with :func:`scalegrasp_common.figstyle.save_figure`
+    (a ``.png`` gets a ``.pdf`` beside it); returns ``path``.
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
+
+    from scalegrasp_common.figstyle import new_figure, save_figure, styled
 
     need = {"shape", "surface", "d_obj", "success"}
     if need - set(results.columns):
@@ -133,8 +133,18 @@ def plot_success_map(results: pd.DataFrame, path: str | Path, /, *,
     shapes += [s for s in dict.fromkeys(results["shape"]) if s not in shapes]
     sizes = sorted(set(float(d) for d in results["d_obj"]))
     n = max(len(surfaces), 1)
-    fig = Figure(figsize=(4.6 * n + 1.6, 1.0 + 0.85 * max(len(sizes), 2)), dpi=130)
-    axes = fig.subplots(1, n, squeeze=False, sharey=True)[0]
+    fig, axes = new_figure(1, n, width_in=3.6 * n + 1.4,
+                           height_in=1.0 + 0.7 * max(len(sizes), 2), squeeze=False,
+                           sharey=True)
+    axes = axes[0]
+    with styled():
+        _draw_success(fig, axes, results, surfaces, shapes, sizes, Line2D, title)
+    return save_figure(fig, path)[0]
+
+
+def _draw_success(fig: Any, axes: Any, results: pd.DataFrame, surfaces: list[Any],
+                  shapes: list[Any], sizes: list[float], Line2D: Any, title: str | None
+                  ) -> None:
     for ax, surface in zip(axes, surfaces, strict=False):
         sub = results[results["surface"] == surface]
         for _, r in sub.iterrows():
@@ -150,7 +160,7 @@ def plot_success_map(results: pd.DataFrame, path: str | Path, /, *,
             label = r.get("executed")
             label = "" if not isinstance(label, str) else _ABBREV.get(label, label)
             ax.annotate(label, (x, y), xytext=(0, -11), textcoords="offset points",
-                        ha="center", va="top", fontsize=7.5, color="0.25")
+                        ha="center", va="top", fontsize=6.5, color="0.25")
         mu = sub["mu"].iloc[0] if "mu" in sub.columns and len(sub) else math.nan
         ax.set_title(f"{surface}" + (f" (mu = {mu:.1f})" if math.isfinite(mu) else ""))
         ax.set_xticks(range(len(shapes)), shapes)
@@ -166,12 +176,8 @@ def plot_success_map(results: pd.DataFrame, path: str | Path, /, *,
         Line2D([], [], marker="x", ls="", c="tab:red", mew=2, ms=9, label="failure"),
         Line2D([], [], marker="^", ls="", c="0.55", ms=9, label="error"),
     ]
-    fig.legend(handles=handles, loc="outside right center", fontsize=9)
+    fig.legend(handles=handles, loc="outside right center")
     fig.suptitle(title or "Simulated grasp success (strategy transfer)")
-    fig.set_layout_engine("constrained")
-    out = Path(path)
-    write_with(out, lambda p: fig.savefig(p, format=out.suffix.lstrip(".") or "png"))
-    return out
 
 
 def frame_times(phases: Sequence[dict[str, Any]], sim_time_s: float, /, *,
@@ -218,20 +224,25 @@ def extract_frames(video: str | Path, marks: Sequence[tuple[float, str]], out_di
     if not cap.isOpened():
         raise ScalegraspError(f"cannot open video {video}")
     fps = cap.get(cv2.CAP_PROP_FPS) or 30.0
-    frames: list[np.ndarray] = []
+    wanted = {max(round(t * fps), 0) for t, _ in marks}
+    kept: dict[int, np.ndarray] = {}  # only the frames asked for: a video can be long
+    last: np.ndarray | None = None
+    n = 0
     ok, img = cap.read()
     while ok:
-        frames.append(img)
+        if n in wanted:
+            kept[n] = img
+        last, n = img, n + 1
         ok, img = cap.read()
     cap.release()
-    if not frames:
+    if last is None:
         raise ScalegraspError(f"video {video} has no frames")
     rows = []
     for k, (t, label) in enumerate(marks):
-        idx = int(min(max(round(t * fps), 0), len(frames) - 1))
+        idx = int(min(max(round(t * fps), 0), n - 1))
+        frame = kept.get(idx, last)
         path = out_dir / f"frame_{k:02d}.png"
-        img = frames[idx]
-        write_with(path, lambda p, im=img: _imwrite(p, im))
+        write_with(path, lambda p, im=frame: _imwrite(p, im))
         rows.append({"k": k, "label": label, "time_s": round(idx / fps, 3), "frame": idx,
                      "file": path.relative_to(root).as_posix()})
     return pd.DataFrame(rows)
@@ -247,27 +258,24 @@ def _imwrite(path: Path, img: np.ndarray) -> None:
 def plot_frames(frames: pd.DataFrame, root: str | Path, path: str | Path, /, *,
                 title: str | None = None) -> Path:
     """Contact sheet of :func:`extract_frames`' PNGs (4 per row) with label and time."""
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
     import matplotlib.image as mpimg
-    from matplotlib.figure import Figure
+
+    from scalegrasp_common.figstyle import new_figure, save_figure, styled
 
     if frames.empty:
         raise ScalegraspError("no frames to draw")
     n = len(frames)
     cols = min(4, n)
     rows = math.ceil(n / cols)
-    fig = Figure(figsize=(3.4 * cols, 2.75 * rows + 0.4), dpi=120)
-    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False)).ravel()
-    for ax in axes:
-        ax.axis("off")
-    for ax, (_, r) in zip(axes, frames.iterrows(), strict=False):
-        ax.imshow(mpimg.imread(Path(root) / r["file"]))
-        ax.set_title(f"{r['label']}  t = {r['time_s']:.1f} s", fontsize=9)
-    if title:
-        fig.suptitle(title)
-    fig.set_layout_engine("constrained")
-    out = Path(path)
-    write_with(out, lambda p: fig.savefig(p, format=out.suffix.lstrip(".") or "png"))
-    return out
+    fig, axes = new_figure(rows, cols, width_in=2.6 * cols, height_in=2.1 * rows + 0.3,
+                           squeeze=False)
+    axes = np.asarray(axes).ravel()
+    with styled():
+        for ax in axes:
+            ax.axis("off")
+        for ax, (_, r) in zip(axes, frames.iterrows(), strict=False):
+            ax.imshow(mpimg.imread(Path(root) / r["file"]))
+            ax.set_title(f"{r['label']}  t = {r['time_s']:.1f} s")
+        if title:
+            fig.suptitle(title)
+    return save_figure(fig, path)[0]

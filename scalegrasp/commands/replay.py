@@ -9,6 +9,7 @@ result records ``strategy`` (the file) and ``replanned_strategies``."""
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 NAME = "replay"
 HELP = "execute a plan JSON on the MuJoCo hand (GGS, then the strategy flow diagram) -> result JSON"
@@ -26,7 +27,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--strategy", default=None,
                         help="strategy JSON from `scalegrasp transfer`: re-plan the plan's object "
                         "with it before running")
-    parser.add_argument("--video", default=None, help="write a headless video (.mp4) of the run")
+    parser.add_argument("--video", default=None,
+                        help="write a headless video of the run (.mp4: H.264; .avi: MJPEG; "
+                        "needs MUJOCO_GL=egl or osmesa; default: no video)")
     parser.add_argument("--out", required=True, help="result .json file")
 
 
@@ -37,6 +40,7 @@ def run(args: argparse.Namespace) -> int:
         prepare_gl()  # before mujoco is imported
     from robot.replay import ReplayOptions, load_plan, replay
     from scalegrasp_common.io import write_json
+    from scalegrasp_common.provenance import provenance
 
     plan = load_plan(args.plan)
     if args.strategy:
@@ -51,10 +55,29 @@ def run(args: argparse.Namespace) -> int:
         mode=args.mode,
         tau_norm=None if args.tau_norm is None else tuple(args.tau_norm),
     )
-    result = replay(plan, options=options, video_path=args.video)
+    if args.video:
+        from robot.render import video_settings
+
+        with video_settings(progress=True):
+            result = replay(plan, options=options, video_path=args.video)
+    else:
+        result = replay(plan, options=options)
     result["plan"] = str(args.plan)
     if args.strategy:
         result["strategy_file"] = str(args.strategy)
         result["replanned_strategies"] = list(plan.strategy_names)
+    result["provenance"] = provenance(command="scalegrasp replay")
     write_json(args.out, result)
+    print(summary_line(plan, result, args.out, video=args.video))
     return 0
+
+
+def summary_line(plan: Any, result: dict[str, Any], out: str, /, *,
+                 video: str | None = None) -> str:
+    """``replay: <shape> H=<h> mm -> <strategy>: <outcome line>, <out>[, video <video>]``."""
+    from scalegrasp.outcomes import outcome_line
+
+    strategy = result.get("strategy") or "no strategy"
+    text = (f"replay: {plan.column.shape} H={plan.column.h_object_mm:g} mm -> {strategy}: "
+            f"{outcome_line(result)}, {out}")
+    return text + (f", video {video}" if video else "")

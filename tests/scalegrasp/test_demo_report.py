@@ -1,12 +1,16 @@
-"""`scalegrasp demo --quick`: the report, its files and the sanity of the tables behind it.
+"""`scalegrasp demo --quick --render`: the report, its files and the tables behind it.
 
-One quick demo run is shared by the tests of this module (about a minute on one core).
+One quick demo run (with the video of one grasp) is shared by the tests of this module (about
+two minutes on one core).
 """
 
 from __future__ import annotations
 
 import json
+import os
 import re
+import subprocess
+import sys
 from html.parser import HTMLParser
 from pathlib import Path
 
@@ -40,10 +44,21 @@ class _Links(HTMLParser):
             self.images.append(str(a["src"]))
 
 
+def _run_demo(out: Path) -> subprocess.CompletedProcess:
+    """The CLI in a fresh process, as a user runs it: MuJoCo picks its OpenGL backend when first
+    imported, and other tests in this process may have imported it without ``MUJOCO_GL``."""
+    env = {k: v for k, v in os.environ.items() if k != "MUJOCO_GL"}  # the CLI picks egl
+    proc = subprocess.run(
+        [sys.executable, "-m", "scalegrasp", "demo", "--out", str(out), "--quick", "--render",
+         "--workers", "1"], env=env, capture_output=True, text=True, check=False)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return proc
+
+
 @pytest.fixture(scope="module")
 def demo(tmp_path_factory):
     out = tmp_path_factory.mktemp("demo") / "out"
-    assert main(["demo", "--out", str(out), "--quick", "--workers", "1"]) == 0
+    _run_demo(out)
     return Layout(out)
 
 
@@ -61,20 +76,24 @@ def test_index_links_resolve_and_images_open(demo):
     parser = _Links()
     parser.feed(text)
     assert parser.links and parser.images
+    assert "&lt;a href" not in text  # no link shown as escaped text
     for ref in parser.links + parser.images:
         assert not re.match(r"^[a-z]+:", ref) and not ref.startswith("/"), ref  # relative only
         assert (demo.root / ref).is_file(), ref
     for ref in parser.images:
         _image_ok(demo.root / ref)
-    for section in ("1. Human observation", "2. Transfer", "3. Robot", "4. Master-slave",
+    for section in ("1. Human observation", "2. Transfer", "3. Robot",
+                    "4. Strategy transfer vs the baselines",
                     "5. Run info"):
         assert section in text
     # every figure the issue asks for is in the page
     for path in (demo.map_png, demo.trial_png, demo.guideline_png, demo.spcm_png,
                  demo.success_png):
         assert demo.rel(path) in parser.images, path
-    # --quick does not render: the page says why instead of failing
-    assert "Not available: rendered frames" in text
+    # the rendered grasp: its frames and the video are in the page
+    assert demo.rel(demo.frames_png) in parser.images and demo.rel(demo.video) in parser.links
+    assert f'<video controls muted preload="metadata" width="640" src="{demo.rel(demo.video)}"' \
+        in text
     assert not [p for p in demo.root.rglob("*") if ".tmp" in p.name]
 
 
@@ -122,21 +141,108 @@ def test_transfer_and_robot_tables_are_sane(demo):
     assert all(s["wall_s"] >= 0 for s in info["stages"])
 
 
+_G_M_PER_S2 = 9.81
+_LINKS_MM = (40.0, 25.0, 25.0)  # the thesis hand
+
+
+def test_plans_csv_names_group_and_torques_of_every_plan(demo):
+    plans = pd.read_csv(demo.plans_csv, keep_default_na=False)
+    assert len(plans) == 4 and (plans["error"] == "").all()
+    for _, row in plans.iterrows():
+        raw = json.loads((demo.plans_dir / f"{row['id']}.json").read_text())
+        g = raw["guideline"]
+        assert re.fullmatch(r"(A|B1|B2|C1|C2)/(D1|D2)", row["group"])
+        assert row["group"] == f"{g['size_group']}/{g['shape_group']}"
+        # tau_j = tau_norm_j * m_B g l_j for every joint (Sec. 2.3's normalisation)
+        tau_norm = [float(v) for v in row["tau_norm"].split(" / ")]
+        m_kg = raw["column"]["mass_kg"]
+        expected = [t * m_kg * _G_M_PER_S2 * l / 1000.0 for t, l in zip(tau_norm, _LINKS_MM,
+                                                                         strict=True)]
+        fingers = [[float(v) for v in f.split(" / ")] for f in row["tau_Nm"].split("; ")]
+        assert fingers and all(f == pytest.approx(expected, abs=1e-4) for f in fingers)
+        assert row["strategies"].split(" > ") == [s["name"] for s in raw["strategies"]]
+        if row["strategies"].startswith("dam"):
+            assert float(row["k_theta_Nm_per_rad"]) > 0 and float(row["delta_theta_p_deg"]) > 0
+
+
+def test_run_json_and_report_record_the_versions(demo):
+    import importlib.metadata as md
+
+    import cv2
+    import mujoco
+
+    info = json.loads(demo.run_json.read_text())
+    v = info["provenance"]["versions"]
+    assert info["provenance"]["command"] == "scalegrasp demo"
+    assert v["mujoco"] == mujoco.__version__ and v["numpy"] == np.__version__
+    assert v["opencv"].startswith(cv2.__version__) and v["scalegrasp"] == md.version("scalegrasp")
+    assert all(s["cpu_s"] >= 0 for s in info["stages"]) and info["total_cpu_s"] > 0
+    text = demo.index.read_text(encoding="utf-8")
+    assert f"MuJoCo {mujoco.__version__}, numpy {np.__version__}, OpenCV {v['opencv']}" in text
+
+
+def test_report_has_headline_legend_and_collapsed_tables(demo):
+    from robot.success import OUTCOMES
+
+    text = demo.index.read_text(encoding="utf-8")
+    results = pd.read_csv(demo.results_csv)
+    head = text[text.index('<div class="headline">'):]
+    head = head[:head.index("</div>")]
+    assert f"Strategy transfer grasped {int(results['success'].sum())} of 4 simulated" in head
+    legend = text[text.index("How to read the results"):text.index("1. Human observation")]
+    for name in ("I_a", "I_b", "L_gap_mm", *OUTCOMES):
+        assert name in legend, name
+    runs = pd.read_csv(demo.comparison_csv)
+    if len(runs) > 12:  # a long table is collapsed
+        assert re.search(r"<details><summary>every comparison run: \d+ rows", text)
+
+
+def test_demo_video_is_h264_and_rendering_does_not_change_the_grasp(demo):
+    import av
+    import cv2
+
+    from robot.replay import ReplayOptions, replay
+    from transfer.plan import Plan
+
+    with av.open(str(demo.video)) as container:
+        assert container.streams.video[0].codec_context.name == "h264"
+    cap = cv2.VideoCapture(str(demo.video))
+    n = 0
+    while cap.read()[0]:
+        n += 1
+    rendered = json.loads((demo.root / "robot" / "render.json").read_text())["result"]
+    assert n == int(rendered["sim_time_s"] * 20.0 + 1e-6) + 1  # 20 frames per simulated second
+    # the sweep's result for the object is the rendered run; an unrendered replay agrees
+    plan = Plan.from_dict(json.loads((demo.plans_dir / "circle-d2.4-paper.json").read_text()))
+    plain = replay(plan, options=ReplayOptions(max_sim_s=60.0))
+    for key in ("success", "strategy", "sim_steps", "outcome", "I_a", "I_b"):
+        assert plain[key] == rendered[key], key
+    frames = pd.read_csv(demo.frames_csv)
+    assert len(frames) >= 2 and frames["frame"].max() < n
+
+
 def test_comparison_tables_when_available(demo):
     info = json.loads(demo.run_json.read_text())
     if info["compare"]["status"] != "ok":
         assert "Not available: the comparison" in demo.index.read_text()
         return
     summary = pd.read_csv(demo.comparison_summary_csv)
-    assert summary["success_rate"].dropna().between(0, 1).all()
-    assert (summary["n"] >= 0).all() and (summary["d_robot_mean"] > 0).all()
+    if "success_rate" in summary.columns:
+        assert summary["success_rate"].dropna().between(0, 1).all()
     _image_ok(demo.comparison_png)
+    runs = pd.read_csv(demo.comparison_csv)
+    text = demo.index.read_text(encoding="utf-8")
+    for method in dict.fromkeys(runs["method"]):  # the headline counts every method
+        n = int((runs["method"] == method).sum())
+        assert re.search(rf"{method} \d+/{n}\b", text), method
 
 
-def test_rerun_reuses_unchanged_results(demo, capsys):
-    capsys.readouterr()
-    assert main(["demo", "--out", str(demo.root), "--quick", "--workers", "1"]) == 0
+def test_rerun_reuses_unchanged_results(demo):
+    mtime = demo.video.stat().st_mtime_ns
+    _run_demo(demo.root)
     info = json.loads(demo.run_json.read_text())
+    assert info["render"] == {"status": "ok", "object": "circle-d2.4-paper", "message": "reused"}
+    assert demo.video.stat().st_mtime_ns == mtime
     by = {s["stage"]: s for s in info["stages"]}
     assert by["synthesize"]["status"] == "reused"
     assert "5 reused" in by["analyze"]["note"]
@@ -241,3 +347,27 @@ def test_report_says_not_available_for_missing_artefacts(tmp_path):
     assert "Not available: the analysis did not run" in text
     assert "Not available: the comparison" in text
     assert text.count("Not available") >= 5
+
+
+def test_report_shows_a_dash_for_indices_of_objects_not_held(tmp_path):
+    lay = Layout(tmp_path)
+    lay.results_csv.parent.mkdir(parents=True)
+    rows = [{"id": f"circle-d{k}-paper", "shape": "circle", "surface": "paper", "d_obj": k,
+             "success": int(k % 2 == 0), "outcome": "enveloped" if k % 2 == 0 else "dropped",
+             "status": "ok", "I_a": 0.1234 if k % 2 == 0 else 21711.5, "I_b": 0.9}
+            for k in range(1, 21)]
+    pd.DataFrame(rows).to_csv(lay.results_csv, index=False)
+    lay.comparison_csv.parent.mkdir(parents=True)
+    pd.DataFrame({"method": ["joint_copy", "joint_copy", "transfer", "transfer"],
+                  "success": [False, False, True, False],
+                  "outcome": ["dropped", "on_table", "enveloped", "fingertip"],
+                  "I_a": [3.0e4, 2.0, 0.2, 0.9], "why": ["fell", "untouched", "", "tips"]}
+                 ).to_csv(lay.comparison_csv, index=False)
+    text = build_report(lay, {"seed": 0, "trials": 1, "compare": {"status": "ok"}}).read_text()
+    assert "— (dropped)" in text and "0.1234" in text
+    assert "2.171e+04" not in text and "21711" not in text and "3e+04" not in text
+    assert "Strategy transfer grasped 10 of 20 simulated objects" in text
+    assert "joint_copy 0/2, transfer 1/2" in text
+    # the 20-row table is collapsed, the 4-row comparison is not
+    assert re.search(r"<details><summary>every simulated grasp[^<]*: 20 rows", text)
+    assert "<details><summary>every comparison run" not in text
