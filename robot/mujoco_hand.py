@@ -161,6 +161,11 @@ class MujocoHand:
         for k in range(n):
             self._set_gains(k, self._kp_pos)
             self.data.ctrl[self._a_pos[k]] = 0.0
+        # Positions, sensors and contacts of the initial state, so that reads and renders before
+        # the first step see the scene (without it every body sits at the origin and a render is
+        # black). mj_forward integrates nothing and leaves the warm start alone: the first step
+        # recomputes all of it from the same state, so the trajectory is unchanged.
+        mujoco.mj_forward(self.model, self.data)
 
     # ------------------------------------------------------------------------ HandDriver reads
     @property

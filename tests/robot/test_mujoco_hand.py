@@ -137,3 +137,16 @@ def test_invalid_commands():
         MujocoHand(HAND, COL, control_period_s=0.0025)
     with pytest.raises(InvalidCommand, match="speed"):
         h.move_table(-1.0, speed_mm_per_s=0.0)
+
+
+def test_a_new_hand_has_its_initial_state_computed_before_the_first_step():
+    """Body poses and sensors of the initial state exist at once (a render of a fresh hand is not
+    black, a read before stepping is not a zero that was never measured)."""
+    h = MujocoHand(HAND, COL)
+    palm = mujoco.mj_name2id(h.model, mujoco.mjtObj.mjOBJ_BODY, "hand")
+    assert palm >= 0
+    # The palm sits at the scene's start height (an uncomputed MjData has every body at 0).
+    assert h.data.xpos[palm][2] == pytest.approx(h.model.body_pos[palm][2], abs=1e-9)
+    assert h.data.xpos[palm][2] > 0.01
+    assert h.hand_z_mm() == pytest.approx(h.hand_z0_mm, abs=1e-6)
+    assert h.sim_steps == 0
