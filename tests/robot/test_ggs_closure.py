@@ -4,9 +4,11 @@ a tilted triangle (the object pose is read here, on the test side, never by the 
 
 import math
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 import pytest
+from sim_spread import describe, run_spread
 
 from robot.driver import JointMode
 from robot.exceptions import InvalidCommand
@@ -106,7 +108,9 @@ def _run(shape: str, h_mm: float, surface: str, *, proximal_first: bool = True,
 
 def test_rubber_cylinder_closed_from_the_palm_is_enveloped_more_tightly():
     # mu = 1.2, 16 mm: the palm carry brings it to the palm; a single torque ramp curls the
-    # distal links in first and leaves the middle links off; palm-first closes them
+    # distal links in first and leaves the middle links off; palm-first closes them.
+    # One run suffices: over five perturbed scenes (sim_spread.FIVE) on MuJoCo 4.0.1-4.2.0 both
+    # were enveloped every time, palm-first I_a 0.740-0.742, single ramp 0.814-0.874.
     good = _run("circle", 16.0, "rubber")
     assert good.success and good.outcome == "enveloped"
     bad = _run("circle", 16.0, "rubber", proximal_first=False)
@@ -114,19 +118,45 @@ def test_rubber_cylinder_closed_from_the_palm_is_enveloped_more_tightly():
     assert good.I_a < bad.I_a - 0.03
 
 
-def test_dithered_closure_moves_the_links_onto_the_16mm_paper_circle():
-    # without the dither the closure stalls with the tips on the object and links 1-2 of finger 0
-    # off it (I_a 1.28); the dither lets the fingers move on towards the torque equilibrium,
-    # which has link 1 on the object (I_a 0.81)
-    stalled = _run("circle", 16.0, "paper", closure_dither=False)
-    assert stalled.I_b < 1.1
-    res = _run("circle", 16.0, "paper")
-    assert res.success and res.outcome == "enveloped"
-    assert res.I_a < stalled.I_a - 0.3
-    assert res.notes["closure_dither_s"] == pytest.approx(1.0, abs=0.01)
+def test_dithered_closure_envelops_the_16mm_paper_circle_and_never_leaves_it_looser():
+    """16 mm paper circle, GGS with and without the closure dither, in five perturbed scenes
+    (nominal, object +-0.5 mm in x, mass +-2 %; :mod:`sim_spread`).
+
+    Chaotic contact: after the palm-outwards closure the fingers either stall with the tips on
+    the object and links 1-2 of finger 0 off it (I_a 1.11-1.32) or reach the torque equilibrium
+    with link 1 on it (I_a 0.72-0.81). The perturbation decides the branch, with or without the
+    dither. On MuJoCo 4.0.1 / 4.1.0 the dither moved the nominal run from 1.29 to 0.81, on 4.2.0
+    it did not (1.14 -> 1.11), which failed the old single-run check ``I_a < stalled - 0.3``.
+    Means over the five runs, dither vs none: 0.96 vs 1.15 (4.0.1 and 4.1.0), 1.00 vs 1.00
+    (4.2.0); the dithered closure enveloped 5 / 5 on every version.
+
+    Asserted: with the dither at least 4 of 5 runs are enveloped, each ran the whole 1 s dither,
+    every run ends at the palm, and the dither never leaves the links looser on average: mean I_a
+    with it <= mean without + 0.1 (0.1 ~ one run of five moving from the equilibrium branch to
+    the stall, 0.45 / 5). Catches a dither that shakes the object off the fingers or out of the
+    palm, one that is not applied, and a closure that no longer envelops this cell. That the
+    dither unsticks a stall is checked deterministically on the 12 mm hexagon (next test).
+    """
+    stalled = run_spread("circle", 16.0, "paper", "ggs", modify=_without_dither)
+    dithered = run_spread("circle", 16.0, "paper", "ggs")
+    msg = f"stalled: {describe(stalled)} | dithered: {describe(dithered)}"
+    assert all(r.I_b < 1.1 for r in stalled + dithered), msg  # at the palm either way
+    assert sum(r.success and r.outcome == "enveloped" for r in dithered) >= 4, msg
+    assert all(r.notes["closure_dither_s"] == pytest.approx(1.0, abs=0.01) for r in dithered)
+    assert all("closure_dither_s" not in r.notes for r in stalled)
+    mean_dithered = float(np.mean([r.I_a for r in dithered]))
+    mean_stalled = float(np.mean([r.I_a for r in stalled]))
+    assert mean_dithered <= mean_stalled + 0.1, msg
+
+
+def _without_dither(strategy: Any) -> Any:
+    return replace(strategy, carry=replace(strategy.carry, closure_dither=None))
 
 
 def test_dithered_closure_envelops_the_12mm_paper_hexagon_and_the_stalled_one_does_not():
+    # The dither unsticking a stall. One run suffices: over five perturbed scenes
+    # (sim_spread.FIVE) on MuJoCo 4.0.1-4.2.0 the stalled closure always ended on the fingertips
+    # (I_a 2.14-2.59, I_b <= 1.06) and the dithered one was always enveloped (I_a 1.06-1.18).
     stalled = _run("hexagon", 12.0, "paper", closure_dither=False)
     assert stalled.I_b < 1.2 and not stalled.success
     res = _run("hexagon", 12.0, "paper")

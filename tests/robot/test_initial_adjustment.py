@@ -6,9 +6,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
+from sim_spread import describe, run_spread
 
 from robot.exceptions import InvalidCommand
-from robot.simulate import SimOptions, simulate
+from robot.simulate import simulate
 from robot.strategies.adjust_geometry import max_advance_tilt_deg, tilt_for_advance_deg
 from robot.strategies.approach import ApproachParams, approach
 from robot.strategies.base import Strategy
@@ -87,25 +88,44 @@ def test_parameters_are_checked():
         InitialAdjustmentGrasp(ApproachParams(32.0), then="fly")
 
 
-def test_adjustment_lets_the_dam_grasp_a_rectangle_that_the_dam_alone_cannot():
-    # both with make_plan's parameters for the object, as in the objects sweep (Fig. 5.1 / 5.5)
+def test_adjustment_lets_the_dam_grasp_a_rectangle_that_the_dam_alone_rarely_does():
+    """24 mm paper rectangle, make_plan's parameters as in the objects sweep (Fig. 5.1 / 5.5),
+    plain DAM vs the GGS with the initial adjustment, in five perturbed scenes (nominal, object
+    +-0.5 mm in x, mass +-2 %; :mod:`sim_spread`).
+
+    Fig. 2.19(b): pushing a rectangle at the bottom gives no lifting force. In the simulation the
+    plain DAM's SPCM does lift the light box, but it mostly ends in a fingertip grasp (I_a
+    0.84-1.18). Whether a plain run envelops is chaotic: 0 / 5 on MuJoCo 4.0.1 and 4.1.0, 2 / 5
+    on 4.2.0, where the nominal run is one of the two (I_a 0.76), which failed the old
+    single-run ``assert not plain.success``. The GGS enveloped 5 / 5 on every version (I_a
+    0.72-0.75, tilt 30.06-30.19 deg).
+
+    Asserted: the GGS envelops at least 4 of 5 runs and at least 2 more than the plain DAM, and
+    its nominal run goes through the adjustment's phases and stops near the tilt that opens a
+    1.2 D_tip gap under the 24 mm face. Catches an adjustment that no longer makes the rectangle
+    graspable, a GGS that skips it, and a DAM that grasps this rectangle as reliably by itself
+    (then the adjustment buys nothing and Fig. 5.5's filled marks would be wrong).
+    """
     from robot.sweeps.objects import cell_strategy
 
     col = Column.from_mu(section_from_height("rectangle", 24.0), 0.4)
     hand = Hand.thesis()
-    _, dam, _ = cell_strategy(col, hand, "dam")
     chosen, ggs, _ = cell_strategy(col, hand, "ggs")
     assert chosen == "dam_rotating" and isinstance(ggs, InitialAdjustmentGrasp)
-    opt = SimOptions(max_sim_s=40.0)  # as in the sweep (the GGS takes about 21 s)
-    plain, adj = simulate(hand, col, dam, options=opt), simulate(hand, col, ggs, options=opt)
-    assert plain.status == adj.status == "ok"
-    assert not plain.success  # Fig. 2.19(b): pushing at the bottom gives no lifting force
-    assert adj.success and adj.outcome == "enveloped"
-    names = [p.phase for p in adj.phases]
+    plain = run_spread("rectangle", 24.0, "paper", "dam")
+    adj = run_spread("rectangle", 24.0, "paper", "ggs")
+    msg = f"plain DAM: {describe(plain)} | GGS: {describe(adj)}"
+    assert all(r.status == "ok" for r in plain + adj), msg
+    n_plain = sum(r.success and r.outcome == "enveloped" for r in plain)
+    n_adj = sum(r.success and r.outcome == "enveloped" for r in adj)
+    assert n_adj >= 4 and n_adj - n_plain >= 2, msg
+    nominal = adj[0]
+    names = [p.phase for p in nominal.phases]
     assert names[:6] == ["open", "descend", "follow", "find_p_top", "rotate", "insert"]
-    assert adj.notes["p_top_found"] and adj.notes["adjust_rotated"]
+    assert nominal.notes["p_top_found"] and nominal.notes["adjust_rotated"]
     # the push stopped near the tilt that opens a 1.2 D_tip gap under the 24 mm face
-    assert adj.notes["adjust_tilt_deg"] == pytest.approx(math.degrees(math.asin(12 / 24)), abs=3)
+    assert nominal.notes["adjust_tilt_deg"] == pytest.approx(math.degrees(math.asin(12 / 24)),
+                                                             abs=3)
 
 
 @dataclass(frozen=True)

@@ -2,9 +2,12 @@
 
 import pandas as pd
 import pytest
+from sim_spread import FIVE, HAND, column, driver
 
 from robot.exceptions import InvalidCommand
+from robot.simulate import run_strategy
 from robot.strategies.dam import DamGrasp
+from robot.success import ContactTrace, object_pose
 from robot.sweeps.objects import (
     SURFACE_MU,
     cell_strategy,
@@ -50,12 +53,48 @@ def test_dam_with_plan_parameters_grasps_small_circles_but_never_triangles(tmp_p
 
 
 def test_ggs_adds_the_initial_adjustment_for_the_rectangle():
+    """32 mm paper rectangle: the sweep's GGS cell chooses the DAM with the initial adjustment
+    and envelops it; the adjustment only tilts the box and props it on the inserted finger, and
+    the DAM's SPCM lifts it.
+
+    The old check ``lifted_in.startswith("spcm")`` read one trajectory: while the finger slides
+    in under the raised edge, the box hops off the table for a few control periods (7-15 of the
+    1424 periods of the 7.1 s insert, measured in five perturbed scenes on MuJoCo 4.0.1, 4.1.0
+    and 4.2.0). Three of them in a row count as "lifted in insert"; that happened in 2-3 of the
+    five runs on each version, and in the nominal one on 4.2.0 only. In all 15 runs the box was
+    on the table at the end of the insert, tilted 36.8-37.1 deg, then lifted in the SPCM phase.
+
+    Asserted for five perturbed scenes (nominal, +-0.5 mm, mass +-2 %; ground truth read on the
+    test side): the box touches the table at the end of the insert, is still tilted by more
+    than 20 deg, was off the table for at most 40 periods (0.2 s) of the insert, is lifted in
+    the SPCM phase, and at least 4 of 5 runs are enveloped. Catches an insertion that carries
+    the box (lifts it itself, or drops it flat), and a GGS that no longer envelops it.
+    """
     ggs = objects_sweep("ggs", shapes=("rectangle",), d_obj=(3.2,), surfaces=("paper",))
     row = ggs.loc[0]
     assert row["chosen"] == "dam_rotating" and bool(row["success"])
-    # after the adjustment the object rests on its far edge with the inserted finger under the
-    # raised side (not lifted off the table); the DAM's SPCM then lifts it
-    assert row["lifted_in"].startswith("spcm")
+    assert "spcm" in row["lifted_in"].split("+")
+    enveloped = 0
+    for p in FIVE:
+        col = column("rectangle", 32.0, "paper", mass_kg=0.04 * p.mass_scale)
+        _, strategy, _ = cell_strategy(col, HAND, "ggs")
+        d = driver(col, p)
+        trace = ContactTrace(d)
+        d.add_observer(trace)
+        poses: list[tuple[float, float]] = []
+        d.add_observer(lambda drv, poses=poses: poses.append((drv.time_s(),
+                                                              object_pose(drv).theta_deg)))
+        res = run_strategy(d, strategy)
+        ins = next(ph for ph in res.phases if ph.phase == "insert")
+        on = [o for t, o in zip(trace.time_s, trace.on_table, strict=True)
+              if ins.t_start_s - 1e-9 <= t <= ins.t_end_s + 1e-9]
+        theta_end = next(th for t, th in poses if t >= ins.t_end_s - 1e-9)
+        what = (f"{p}: on table at insert end {on[-1]}, off {on.count(False)} / {len(on)}, "
+                f"theta {theta_end:.1f} deg, lifted_in {res.lifted_in}")
+        assert on[-1] and on.count(False) <= 40 and abs(theta_end) > 20.0, what
+        assert "spcm" in res.lifted_in, what
+        enveloped += bool(res.success and res.outcome == "enveloped")
+    assert enveloped >= 4
 
 
 def test_bad_arguments():
