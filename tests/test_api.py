@@ -28,12 +28,13 @@ DOCTEST_MODULES = (*PACKAGES, "humanobs.api", "transfer.api", "robot.api")
 
 
 def _module(name: str) -> types.ModuleType:
-    """``name`` imported, checked to be the project's module and not the test folder of the same
-    name (``tests/humanobs`` etc. are namespace packages when ``tests/`` is on ``sys.path``)."""
+    """``name`` imported, checked to be the project's module and not a namespace package of the
+    same name somewhere on ``sys.path`` (the test folders are named ``test_<package>`` so that
+    they cannot shadow the packages)."""
     mod = importlib.import_module(name)
     assert getattr(mod, "__file__", None) is not None, (
         f"{name!r} resolved to the namespace package {list(mod.__path__)}: the test folder "
-        "shadows the installed package (run `python -m pytest`)")
+        "shadows the installed package")
     return mod
 
 

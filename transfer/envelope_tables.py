@@ -2,8 +2,8 @@
 
 Regenerated with :func:`transfer.envelope.ideal_envelope_table` and
 :func:`transfer.envelope.ideal_contact_links` on the thesis hand (``Hand.thesis()``,
-``n_samples=120``); tests/robot/test_success_judgement.py and
-tests/transfer/test_envelope_self_contact.py recompute some rows of each.
+``n_samples=120``); tests/test_robot/test_success_judgement.py and
+tests/test_transfer/test_envelope_self_contact.py recompute some rows of each.
 
 Session 3: recomputed with the finger's self-contact. The MuJoCo scene (``robot.model``) keeps the
 default collision filter, so link 1 and link 3 of a finger collide (a closed 12 mm grasp reported

@@ -17,7 +17,7 @@ and the palm gives (0, 1). A firm envelope of a polygon cannot reach that: a lin
 a triangle is H/6 too close and one touching a vertex H/6 too far, and a triangle whose apex touches
 the palm has ``I_b = (2H/3) / (H/2) = 4/3``. Closing the thesis hand link by link round every
 shipped section (circle, square, hexagon, triangle, 8-60 mm high; see :func:`envelop_posture` and
-tests/transfer/test_success.py) gives ``I_a <= 0.84`` and ``I_b <= 4/3``, so 1.0 and 1.6 accept all
+tests/test_transfer/test_success.py) gives ``I_a <= 0.84`` and ``I_b <= 4/3``, so 1.0 and 1.6 accept all
 of them with a margin (1.6 also tolerates a palm gap of 0.3 H/2 for a cylinder). A fingertip pinch
 of a 20 mm cylinder (held at the fingertips, ~90 mm below the palm) gives ``I_b ~ 9`` and ``I_a ~
 3.8`` (40 mm: 4.5 and 1.05); an object left on the table under a lifted hand gives ``I_b`` = its

@@ -65,7 +65,7 @@ def test_sliding_map_has_no_success_at_mu_13(sliding_07):
 
 def test_sliding_fails_at_mu_07_with_the_ch4_models_10mm_tip():
     """With D_tip = 10 mm theta_btm (31.6 deg) < alpha (35 deg): mu = 0.7 is "large friction"
-    and the wedge cannot start (tests/robot/test_sliding_wedge.py)."""
+    and the wedge cannot start (tests/test_robot/test_sliding_wedge.py)."""
     from transfer.hand import Hand
 
     f = torque_map(mu=0.7, grid=2, tau_max=6.0, max_sim_s=12.0, hand=Hand.thesis())

@@ -1,5 +1,5 @@
 """Headless video settings and backend checks (the H.264 file itself is tested end to end in
-``tests/scalegrasp/test_cli_replay.py``)."""
+``tests/test_scalegrasp/test_cli_replay.py``)."""
 
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """transfer's figures: the SPCM lift map (legend only for what is drawn, the lifting side stated,
 both outlines visible) and the guide-line map, in the project style (PNG + PDF, same bytes).
 
-(Named test_figures.py: a second test_plots.py would clash with tests/humanobs/test_plots.py
+(Named test_figures.py: a second test_plots.py would clash with tests/test_humanobs/test_plots.py
 under pytest's default import mode, the test folders having no __init__.py.)
 """
 
