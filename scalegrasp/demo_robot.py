@@ -273,7 +273,8 @@ def compare_stage(lay: Any, workers: int, info: dict[str, Any], row: dict[str, A
 
     info["compare"] = {"status": "error", "message": "the comparison failed (see run info)"}
     h = hashlib.sha256(lay.trials_csv.read_bytes())
-    h.update((_source_hash() + str(_file_hash("scalegrasp.compare", "scalegrasp.retarget")))
+    h.update((_source_hash() + str(_file_hash("scalegrasp.compare", "scalegrasp.retarget",
+                                                   "scalegrasp.retarget_position")))
              .encode())
     key = h.hexdigest()[:20]
     stamp = lay.compare_dir / "demo_stamp.json"

@@ -27,21 +27,20 @@ HELP = ("master-slave baselines (joint copy, position retargeting) vs strategy t
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("results", type=Path, help="output folder of `scalegrasp analyze`")
     parser.add_argument("--out", required=True, type=Path, help="output folder CMP_DIR")
-    parser.add_argument("--workers", type=int, default=1, help="worker processes (1)")
+    parser.add_argument("--workers", type=int, default=1, help="worker processes")
     parser.add_argument("--max-trials-per-class", type=int, default=None, metavar="K",
                         help="at most K trials per object class (default: all)")
     parser.add_argument("--hand", default=None, metavar="NAME|TOML",
                         help="hand: preset (thesis, thesis-ch2) or preset TOML (default: thesis)")
     parser.add_argument("--max-sim-s", type=float, default=60.0,
-                        help="simulated-time limit per run [s] (60)")
+                        help="simulated-time limit per run [s]")
     parser.add_argument("--strategy", type=Path, default=None,
                         help="strategy JSON (from `scalegrasp transfer`) for strategy transfer "
                              "(default: derived from RESULTS itself)")
     parser.add_argument("--default-strategy", action="store_true",
                         help="plan strategy transfer with the thesis defaults instead")
     parser.add_argument("--methods", default=",".join(METHODS_DEFAULT), metavar="M,M",
-                        help="comma-separated methods to run (default: "
-                             f"{','.join(METHODS_DEFAULT)})")
+                        help="comma-separated methods to run")
     parser.add_argument("--no-contact-aware", action="store_true",
                         help="replay the position retargeting with pure position control "
                              "(default: contact-aware)")

@@ -45,13 +45,13 @@ log = logging.getLogger(__name__)
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=Path("scalegrasp-demo"), metavar="DIR",
-                        help="output folder (default ./scalegrasp-demo)")
+                        help="output folder")
     parser.add_argument("--trials", type=int, default=None, metavar="N",
                         help="number of synthetic trials (default 24; 5 with --quick)")
     parser.add_argument("--seed", type=int, default=0, metavar="S",
-                        help="random seed of the synthetic set (default 0)")
+                        help="random seed of the synthetic set")
     parser.add_argument("--workers", type=int, default=2, metavar="W",
-                        help="worker processes (default 2)")
+                        help="worker processes")
     parser.add_argument("--quick", action="store_true",
                         help="small everything: 5 trials, 4 robot objects, coarse maps, "
                              "no rendering (about a minute; for tests and a first look)")

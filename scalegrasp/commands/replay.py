@@ -18,10 +18,10 @@ HELP = "execute a plan JSON on the MuJoCo hand (GGS, then the strategy flow diag
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("plan", help="plan .json written by `scalegrasp plan`")
     parser.add_argument("--mode", default="auto", choices=("auto", "ggs", "flow"),
-                        help="auto: GGS choice then the flow diagram on failure (default); "
+                        help="auto: GGS choice then the flow diagram on failure; "
                         "ggs: GGS only; flow: flow diagram only")
     parser.add_argument("--max-sim-s", type=float, default=60.0,
-                        help="simulated-time limit [s] (60)")
+                        help="simulated-time limit [s]")
     parser.add_argument("--tau-norm", type=float, nargs="+", default=None, metavar="T",
                         help="override the plan's normalised torques tau_j/(m_B g l_j)")
     parser.add_argument("--strategy", default=None,
