@@ -68,6 +68,8 @@ from humanobs.markerset import DEFAULT_MARKER_SET, Chain, MarkerSet, load_marker
 
 _LAZY = {
     "analyze_video": "humanobs.api",
+    "analyze_markers": "humanobs.api",
+    "read_markers": "humanobs.formats",
     "TrialResult": "humanobs.api",
     "AnalyzeOptions": "humanobs.pipeline",
     "KinematicsOptions": "humanobs.kinematics",

@@ -72,13 +72,13 @@ def _default_trial_id(video: Path) -> str:
     return stem[:128] or "trial"
 
 
-def _spec(video: Path, trial_id: str, **values: Any) -> TrialSpec:
+def _spec(who: str, trial_id: str, **values: Any) -> TrialSpec:
     try:
-        return TrialSpec(trial_id=trial_id, video=video, **values)
+        return TrialSpec(trial_id=trial_id, **values)
     except TrialSpecError as exc:
         # TrialSpec speaks of manifest columns; here they are the keyword arguments
         why = str(exc).replace("column ", "argument ", 1)
-        raise TrialSpecError(f"analyze_video({str(video)!r}): {why}") from None
+        raise TrialSpecError(f"{who}: {why}") from None
 
 
 def _read_outputs(trial_dir: Path) -> tuple[pd.DataFrame, pd.DataFrame, dict[str, Any]]:
@@ -155,8 +155,9 @@ def analyze_video(
     video_path = _path(video)
     assert video_path is not None
     spec = _spec(
-        video_path,
+        f"analyze_video({str(video_path)!r})",
         _default_trial_id(video_path) if trial_id is None else trial_id,
+        video=video_path,
         mm_per_px=mm_per_px,
         hand_span_mm=hand_span_mm,
         object_shape=object_shape,
@@ -165,10 +166,77 @@ def analyze_video(
         markers_init=_path(markers_init),
         marker_set=_path(marker_set),
     )
+    return _analyze(spec, out, options, "analyze_video")
+
+
+def analyze_markers(
+    markers: str | Path,
+    /,
+    *,
+    hand_span_mm: float,
+    object_shape: str,
+    object_circumference_mm: float,
+    surface: str,
+    mm_per_px: float | None = None,
+    fps: float | None = None,
+    individual: str = "",
+    marker_set: str | Path | None = None,
+    out: str | Path | None = None,
+    trial_id: str | None = None,
+    options: AnalyzeOptions | None = None,
+) -> TrialResult:
+    """Analyse the marker file of another tool (a manifest row with ``markers``) like a video.
+
+    The format follows the extension (:func:`humanobs.formats.read_markers`): DeepLabCut
+    ``.csv``/``.h5``, SLEAP ``.slp``, ``.c3d``, ``.trc``, Qualisys ``.tsv``. The marker set's
+    ``[aliases]`` map its names to the file's, ``[projection]`` sets the grasp plane of 3-D files
+    and ``[import] min_likelihood`` the confidence below which a sample is not visible.
+
+    Args:
+        markers: The marker file.
+        hand_span_mm, object_shape, object_circumference_mm, surface: As for
+            :func:`analyze_video`.
+        mm_per_px: Scale of a 2-D (pixel) file [mm/px]; None for 3-D files, already in mm.
+        fps: Frame rate [Hz] of files that store none (DeepLabCut); None: from the file.
+        individual: Multi-animal DeepLabCut individual or SLEAP track ("" = the first).
+        marker_set, out, trial_id, options: As for :func:`analyze_video` (the default trial id
+            is the marker file's stem).
+
+    Returns:
+        As :func:`analyze_video`; ``markers`` has a ``likelihood`` column, and for 3-D files
+        ``x_mm``/``y_mm`` in the table frame instead of pixels.
+
+    Raises:
+        TrialSpecError: A bad argument (e.g. a DeepLabCut file without ``fps``, a 2-D file
+            without ``mm_per_px``).
+        HumanobsError: The file cannot be read, a marker is not in it, or the analysis failed.
+    """
+    path = _path(markers)
+    assert path is not None
+    spec = _spec(
+        f"analyze_markers({str(path)!r})",
+        _default_trial_id(path) if trial_id is None else trial_id,
+        video=None,
+        markers=path,
+        fps=fps,
+        individual=individual,
+        mm_per_px=mm_per_px,
+        hand_span_mm=hand_span_mm,
+        object_shape=object_shape,
+        object_circumference_mm=object_circumference_mm,
+        surface=surface,
+        marker_set=_path(marker_set),
+    )
+    return _analyze(spec, out, options, "analyze_markers")
+
+
+def _analyze(spec: TrialSpec, out: str | Path | None, options: AnalyzeOptions | None,
+             who: str) -> TrialResult:
+    """Run one trial through :func:`analyze_trial` and read its outputs back."""
     if options is None:
         options = AnalyzeOptions()
     elif not isinstance(options, AnalyzeOptions):
-        raise HumanobsError(f"analyze_video: `options` must be AnalyzeOptions, got {options!r}")
+        raise HumanobsError(f"{who}: `options` must be AnalyzeOptions, got {options!r}")
     if out is None:
         with tempfile.TemporaryDirectory(prefix="humanobs-") as tmp:
             row = analyze_trial(spec, tmp, options)
@@ -177,7 +245,7 @@ def analyze_video(
     else:
         out_dir = Path(out).expanduser()
         if out_dir.exists() and not out_dir.is_dir():
-            raise HumanobsError(f"analyze_video: out {str(out_dir)!r} exists and is not a folder")
+            raise HumanobsError(f"{who}: out {str(out_dir)!r} exists and is not a folder")
         row = analyze_trial(spec, out_dir, options)
         trial_dir = out_dir / spec.trial_id
         tables = _read_outputs(trial_dir) if row["status"] == "ok" else None

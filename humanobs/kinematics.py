@@ -48,6 +48,25 @@ CONTRACT_COLUMNS: tuple[str, ...] = (
 """Leading columns of ``kinematics.csv`` for the default marker set (DESIGN.md "Outputs")."""
 
 
+@dataclass(frozen=True)
+class TableTrack:
+    """Marker trajectories already in table millimetres (3-D marker files projected onto the
+    grasp plane): :func:`compute_kinematics` uses them as they are, without ``mm_per_px``.
+
+    Attributes:
+        names: Marker names, M of them.
+        xy_mm: ``(T, M, 2)`` table-frame positions [mm] (x along the table, y up); NaN where not
+            visible.
+        visible: ``(T, M)`` bool.
+        fps: Sample rate [Hz].
+    """
+
+    names: tuple[str, ...]
+    xy_mm: np.ndarray
+    visible: np.ndarray
+    fps: float
+
+
 class TrackLike(Protocol):
     """What :func:`compute_kinematics` needs from a :class:`humanobs.markers.MarkerTrack`."""
 
@@ -258,14 +277,16 @@ def lowpass_segments(
     return flat.reshape(x.shape)
 
 
-def _check_track(track: TrackLike, marker_set: MarkerSet) -> tuple[np.ndarray, list[str]]:
+def _check_track(
+    track: TrackLike | TableTrack, marker_set: MarkerSet
+) -> tuple[np.ndarray, list[str]]:
     names = list(track.names)
-    xy = np.asarray(track.xy_px, dtype=float)
+    xy = np.asarray(track.xy_mm if isinstance(track, TableTrack) else track.xy_px, dtype=float)
     vis = np.asarray(track.visible, dtype=bool)
     if xy.ndim != 3 or xy.shape[1:] != (len(names), 2) or vis.shape != xy.shape[:2]:
         raise HumanobsError(
-            f"marker track: xy_px must be (T, {len(names)}, 2) and visible (T, {len(names)}), got "
-            f"{xy.shape} and {vis.shape}"
+            f"marker track: positions must be (T, {len(names)}, 2) and visible "
+            f"(T, {len(names)}), got {xy.shape} and {vis.shape}"
         )
     missing = [m for m in marker_set.names if m not in names]
     if missing:
@@ -280,20 +301,22 @@ def _check_track(track: TrackLike, marker_set: MarkerSet) -> tuple[np.ndarray, l
 
 
 def compute_kinematics(
-    track: TrackLike,
+    track: TrackLike | TableTrack,
     marker_set: MarkerSet,
     /,
     *,
-    mm_per_px: float,
+    mm_per_px: float | None = None,
     options: KinematicsOptions = KinematicsOptions(),  # noqa: B008 (frozen, immutable)
 ) -> pd.DataFrame:
     """Joint angles and object pose of every frame of a marker track.
 
     Args:
         track: A :class:`humanobs.markers.MarkerTrack` (or anything with ``names``, ``xy_px``
-            (T, M, 2) [px], ``visible`` (T, M), ``fps`` [Hz], ``height_px``).
+            (T, M, 2) [px], ``visible`` (T, M), ``fps`` [Hz], ``height_px``), or a
+            :class:`TableTrack` already in table mm.
         marker_set: The marker set; every one of its markers must be in the track.
-        mm_per_px: Image scale [mm/px].
+        mm_per_px: Image scale [mm/px]; required for pixel tracks, unused (may be None) for a
+            :class:`TableTrack`.
         options: Gap filling and filtering.
 
     Returns:
@@ -306,8 +329,13 @@ def compute_kinematics(
     Raises:
         HumanobsError: Inconsistent track, marker missing, bad scale, cut-off above Nyquist.
     """
-    xy_px, order = _check_track(track, marker_set)
-    xy = px_to_table_mm(xy_px, mm_per_px=mm_per_px, height_px=track.height_px)
+    xy_in, order = _check_track(track, marker_set)
+    if isinstance(track, TableTrack):
+        xy = xy_in
+    else:
+        if mm_per_px is None:
+            raise HumanobsError("`mm_per_px` is required for a marker track in pixels")
+        xy = px_to_table_mm(xy_in, mm_per_px=mm_per_px, height_px=track.height_px)
     n_frames = xy.shape[0]
     interp = np.zeros(xy.shape[:2], dtype=bool)
     for k in range(len(order)):

@@ -1,8 +1,16 @@
 """The analysis manifest: one CSV row per recorded trial (DESIGN.md, ``scalegrasp analyze``).
 
-Required columns: ``trial_id, video, mm_per_px, hand_span_mm, object_shape, object_circumference_mm,
-surface``; optional: ``markers_init, marker_set, subject, label``; any other column is kept verbatim
-(``TrialSpec.extra``) and copied to ``trials.csv``. Paths are relative to the manifest's folder.
+Required columns: ``trial_id, mm_per_px, hand_span_mm, object_shape, object_circumference_mm,
+surface`` and ``video`` or ``markers`` (or both); optional: ``fps, individual, markers_init,
+marker_set, subject, label``; any other column is kept verbatim (``TrialSpec.extra``) and copied to
+``trials.csv``. Paths are relative to the manifest's folder.
+
+A row analyses either a video (``video``) or a marker file of another tool (``markers``: the format
+follows the extension, see :func:`humanobs.formats.read_markers`; ``video`` is then optional and
+only used for ``--labeled-video``). DeepLabCut files (``.csv``, ``.h5``) store no frame rate: such a
+row needs ``fps`` [Hz]. ``individual`` picks the multi-animal DeepLabCut individual or the SLEAP
+track (default: the first). ``mm_per_px`` may be empty for 3-D marker files (``.c3d``, ``.trc``,
+``.tsv``: already in mm); it is required for videos and 2-D marker files.
 
 Two kinds of problems are told apart:
 
@@ -31,20 +39,33 @@ from humanobs.objects import SHAPES
 
 REQUIRED_COLUMNS: tuple[str, ...] = (
     "trial_id",
-    "video",
     "mm_per_px",
     "hand_span_mm",
     "object_shape",
     "object_circumference_mm",
     "surface",
 )
-"""Columns every manifest must have."""
+"""Columns every manifest must have (plus at least one of :data:`SOURCE_COLUMNS`)."""
 
-OPTIONAL_COLUMNS: tuple[str, ...] = ("markers_init", "marker_set", "subject", "label")
+SOURCE_COLUMNS: tuple[str, ...] = ("video", "markers")
+"""A manifest needs at least one of these columns; a row needs a value in at least one."""
+
+OPTIONAL_COLUMNS: tuple[str, ...] = (
+    "video", "markers", "fps", "individual", "markers_init", "marker_set", "subject", "label",
+)
 """Columns with a meaning that a manifest may leave out (or leave empty in a row)."""
 
 SURFACES: tuple[str, ...] = ("paper", "rubber")
 """Valid ``surface`` values (drawing paper: low friction; rubber: high friction)."""
+
+MARKER_EXTENSIONS: tuple[str, ...] = (".csv", ".h5", ".slp", ".c3d", ".trc", ".tsv")
+"""Extensions of ``markers`` files (:data:`humanobs.formats.EXTENSIONS`)."""
+
+MARKER_EXTENSIONS_3D: tuple[str, ...] = (".c3d", ".trc", ".tsv")
+"""3-D (mm) marker files: ``mm_per_px`` is not needed."""
+
+MARKER_EXTENSIONS_NO_FPS: tuple[str, ...] = (".csv", ".h5")
+"""DeepLabCut files, which store no frame rate: the row needs ``fps``."""
 
 _SAFE_ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
 _MAX_ID_LEN = 128
@@ -81,8 +102,9 @@ class TrialSpec:
 
     Attributes:
         trial_id: Identifier, safe as a folder name (outputs go to ``DIR/<trial_id>/``).
-        video: Absolute path of the video (existence is checked by the pipeline, not here).
-        mm_per_px: Image scale [mm/px], > 0.
+        video: Absolute path of the video (existence is checked by the pipeline, not here), or
+            None for a ``markers`` row without a video.
+        mm_per_px: Image scale [mm/px], > 0; None only for a 3-D ``markers`` file.
         hand_span_mm: Thumb tip to index tip length L_h of the subject [mm], > 0.
         object_shape: One of ``circle, hexagon, rectangle, triangle``
             (:data:`humanobs.objects.SHAPES`, the names ``transfer.column.SHAPES`` and every
@@ -98,11 +120,15 @@ class TrialSpec:
             a plain dict so that specs pickle to worker processes).
         row_number: Data row number in the manifest (1 = first row after the header); 0 if unknown.
         manifest: The manifest file this row came from, or None.
+        markers: Absolute path of a marker file of another tool (analysed instead of the video),
+            or None.
+        fps: Frame rate [Hz] for marker files that store none (DeepLabCut), or None.
+        individual: Multi-animal DeepLabCut individual / SLEAP track ("" = the first).
     """
 
     trial_id: str
-    video: Path
-    mm_per_px: float
+    video: Path | None
+    mm_per_px: float | None
     hand_span_mm: float
     object_shape: str
     object_circumference_mm: float
@@ -114,21 +140,51 @@ class TrialSpec:
     extra: Mapping[str, str] = field(default_factory=dict)
     row_number: int = 0
     manifest: Path | None = None
+    markers: Path | None = None
+    fps: float | None = None
+    individual: str = ""
 
     def __post_init__(self) -> None:
         if not isinstance(self.trial_id, str):
             raise TrialSpecError(f"column 'trial_id': expected a string, got {self.trial_id!r}")
         _check_trial_id(self.trial_id)
-        for name in ("video", "markers_init", "marker_set"):
+        for name in ("video", "markers", "markers_init", "marker_set"):
             value = getattr(self, name)
-            if value is None and name != "video":
+            if value is None:
                 continue
             if not isinstance(value, Path) or not value.is_absolute():
                 raise TrialSpecError(f"column {name!r}: expected an absolute Path, got {value!r}")
-        for name in ("mm_per_px", "hand_span_mm", "object_circumference_mm"):
+        if self.video is None and self.markers is None:
+            raise TrialSpecError(
+                "columns 'video'/'markers': the row gives neither; give a video file or a marker "
+                "file of another tool"
+            )
+        ext = "" if self.markers is None else self.markers.suffix.lower()
+        if self.markers is not None and ext not in MARKER_EXTENSIONS:
+            raise TrialSpecError(
+                f"column 'markers': {self.markers}: unknown marker file extension {ext!r}; valid: "
+                f"{', '.join(MARKER_EXTENSIONS)}"
+            )
+        needs_scale = self.markers is None or ext not in MARKER_EXTENSIONS_3D
+        if self.mm_per_px is None and needs_scale:
+            what = "a video" if self.markers is None else f"the 2-D marker file {self.markers}"
+            raise TrialSpecError(
+                f"column 'mm_per_px': empty value, expected a number > 0 (required for {what}; "
+                "only 3-D marker files .c3d/.trc/.tsv are already in mm)"
+            )
+        for name in ("mm_per_px", "hand_span_mm", "object_circumference_mm", "fps"):
             value = getattr(self, name)
+            if value is None and name in ("mm_per_px", "fps"):
+                continue
             _check_positive(name, value)
             object.__setattr__(self, name, float(value))
+        if self.fps is None and ext in MARKER_EXTENSIONS_NO_FPS:
+            raise TrialSpecError(
+                f"column 'fps': empty or missing, but the DeepLabCut file {self.markers} stores no "
+                "frame rate; give the recording's frame rate [Hz] in an 'fps' column"
+            )
+        if not isinstance(self.individual, str):
+            raise TrialSpecError("column 'individual': expected a string")
         shape = SHAPE_ALIASES.get(self.object_shape, self.object_shape)
         if shape not in SHAPES:
             aliases = ", ".join(f"{a} = {s}" for a, s in SHAPE_ALIASES.items())
@@ -161,13 +217,17 @@ class TrialSpec:
     def manifest_values(self) -> dict[str, object]:
         """Every manifest column of this row (paths as absolute strings, "" when absent).
 
+        ``fps`` is not among them: the ``trials.csv`` column ``fps`` is the rate analysed (for a
+        DeepLabCut file, this manifest value).
+
         Returns:
             Column -> value, the required and optional columns first, then :attr:`extra`.
         """
         return {
             "trial_id": self.trial_id,
-            "video": str(self.video),
-            "mm_per_px": self.mm_per_px,
+            "video": "" if self.video is None else str(self.video),
+            "markers": "" if self.markers is None else str(self.markers),
+            "mm_per_px": "" if self.mm_per_px is None else self.mm_per_px,
             "hand_span_mm": self.hand_span_mm,
             "object_shape": self.object_shape,
             "object_circumference_mm": self.object_circumference_mm,
@@ -176,6 +236,7 @@ class TrialSpec:
             "marker_set": "" if self.marker_set is None else str(self.marker_set),
             "subject": self.subject,
             "label": self.label,
+            "individual": self.individual,
             **self.extra,
         }
 
@@ -222,13 +283,24 @@ def _parse_path(raw: str, base: Path) -> Path | None:
 
 def _spec_from_row(row: Mapping[str, str], *, base: Path, manifest: Path, row_number: int,
                    extra_columns: list[str]) -> TrialSpec:
-    video = row["video"]
-    if not video:
-        raise TrialSpecError("column 'video': empty value, expected a video file path")
+    video = row.get("video", "")
+    markers = row.get("markers", "")
+    if not video and not markers:
+        if "markers" not in row:
+            raise TrialSpecError("column 'video': empty value, expected a video file path")
+        raise TrialSpecError(
+            "columns 'video'/'markers': both empty (the row gives neither), expected a video "
+            "file or a marker file path"
+        )
+    scale = row["mm_per_px"]
+    fps = row.get("fps", "")
     return TrialSpec(
         trial_id=row["trial_id"],
-        video=_parse_path(video, base),  # type: ignore[arg-type]
-        mm_per_px=_parse_number(row["mm_per_px"], "mm_per_px"),
+        video=_parse_path(video, base),
+        markers=_parse_path(markers, base),
+        fps=_parse_number(fps, "fps") if fps else None,
+        individual=row.get("individual", ""),
+        mm_per_px=(_parse_number(scale, "mm_per_px") if scale or not markers else None),
         hand_span_mm=_parse_number(row["hand_span_mm"], "hand_span_mm"),
         object_shape=row["object_shape"].lower(),
         object_circumference_mm=_parse_number(
@@ -277,10 +349,13 @@ def read_manifest(path: str | Path, /) -> list[TrialSpec | TrialRowError]:
     if dupes:
         raise ManifestError(f"{path}: repeated column name(s) in the header: {', '.join(dupes)}")
     missing = [c for c in REQUIRED_COLUMNS if c not in header]
+    if not any(c in header for c in SOURCE_COLUMNS):
+        missing.insert(1, "video (or markers)")
     if missing:
         raise ManifestError(
             f"{path}: missing required column(s): {', '.join(missing)} "
-            f"(required: {', '.join(REQUIRED_COLUMNS)}; found: {', '.join(header)})"
+            f"(required: {', '.join(REQUIRED_COLUMNS)} and video or markers; found: "
+            f"{', '.join(header)})"
         )
     known = set(REQUIRED_COLUMNS) | set(OPTIONAL_COLUMNS)
     extra_columns = [c for c in header if c and c not in known]

@@ -1,7 +1,10 @@
 """One trial from video to grasp pattern: the unit of work of ``scalegrasp analyze``.
 
 :func:`analyze_trial` runs video probing, marker identification (``markers_init`` or automatic),
-tracking, kinematics and event analysis for one :class:`~humanobs.manifest.TrialSpec`, writes
+tracking, kinematics and event analysis for one :class:`~humanobs.manifest.TrialSpec`, or, for a
+row with ``markers`` (a marker file of another tool), reads the markers with
+:func:`humanobs.formats.read_markers` (the marker set's aliases, projection and min_likelihood) and
+runs the same kinematics and event analysis on them; it writes
 
 * ``DIR/<trial_id>/markers.csv``, ``kinematics.csv``, ``events.json`` (DESIGN.md layouts),
 * ``DIR/<trial_id>/labeled.avi`` when asked for,
@@ -21,6 +24,7 @@ import dataclasses
 import hashlib
 import itertools
 import json
+import logging
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -30,10 +34,12 @@ from typing import Any
 from humanobs.exceptions import HumanobsError, MarkerInitError, VideoError
 from scalegrasp_common.io import write_csv, write_json, write_text, write_with
 from scalegrasp_common.provenance import versions
-from humanobs.kinematics import KinematicsOptions, compute_kinematics
+from humanobs.kinematics import KinematicsOptions, TableTrack, compute_kinematics
 from humanobs.manifest import TrialRowError, TrialSpec
 from humanobs.markers import TrackerOptions, auto_init, read_markers_init, track_markers
 from humanobs.markerset import DEFAULT_MARKER_SET, MarkerSet, load_marker_set
+
+_log = logging.getLogger(__name__)
 
 PIPELINE_VERSION = 1
 """Bumped when the analysis changes in a way that invalidates stored results (``--resume``)."""
@@ -52,8 +58,8 @@ RESULT_COLUMNS: tuple[str, ...] = (
 """Leading columns of every ``trials.csv`` row; the manifest columns follow."""
 
 MANIFEST_OUTPUT_COLUMNS: tuple[str, ...] = (
-    "video", "mm_per_px", "hand_span_mm", "object_shape", "object_circumference_mm", "surface",
-    "markers_init", "marker_set", "subject", "label",
+    "video", "markers", "mm_per_px", "hand_span_mm", "object_shape", "object_circumference_mm",
+    "surface", "markers_init", "marker_set", "subject", "label", "individual",
 )
 """Manifest columns always present in ``trials.csv`` (after :data:`RESULT_COLUMNS`), then extras."""
 
@@ -148,11 +154,14 @@ def analysis_versions() -> dict[str, str | None]:
 
 
 def _input_record(spec: TrialSpec, options: AnalyzeOptions) -> dict[str, Any]:
-    """What determines the analysis results of ``spec`` (for ``--resume``)."""
-    return _json_normal({
+    """What determines the analysis results of ``spec`` (for ``--resume``).
+
+    A ``markers`` row also records the marker file's hash, ``fps`` and ``individual`` (its
+    ``video``, if any, is hashed too: it is drawn on by ``--labeled-video``)."""
+    record: dict[str, Any] = {
         "pipeline_version": PIPELINE_VERSION,
         "versions": analysis_versions(),
-        "video_sha256": sha256_file(spec.video),
+        "video_sha256": _maybe_sha(spec.video),
         "markers_init_sha256": _maybe_sha(spec.markers_init),
         "marker_set_sha256": _maybe_sha(spec.marker_set),
         "values": {
@@ -161,7 +170,12 @@ def _input_record(spec: TrialSpec, options: AnalyzeOptions) -> dict[str, Any]:
             "object_circumference_mm": spec.object_circumference_mm,
         },
         "options": options.analysis_dict(),
-    })
+    }
+    if spec.markers is not None:
+        record["markers_sha256"] = sha256_file(spec.markers)
+        record["values"]["fps"] = spec.fps
+        record["values"]["individual"] = spec.individual
+    return _json_normal(record)
 
 
 def _clear_outputs(trial_dir: Path) -> None:
@@ -193,6 +207,9 @@ def _run(spec: TrialSpec, trial_dir: Path, options: AnalyzeOptions) -> dict[str,
     marker_set: MarkerSet = (
         DEFAULT_MARKER_SET if spec.marker_set is None else load_marker_set(spec.marker_set)
     )
+    if spec.markers is not None:
+        return _run_imported(spec, trial_dir, options, marker_set)
+    assert spec.video is not None and spec.mm_per_px is not None  # TrialSpec guarantees it
     if spec.markers_init is not None and not spec.markers_init.is_file():
         raise MarkerInitError(f"{spec.markers_init}: markers_init file does not exist")
     if not spec.video.is_file():
@@ -242,29 +259,126 @@ def _run(spec: TrialSpec, trial_dir: Path, options: AnalyzeOptions) -> dict[str,
                             marker_set=marker_set)
 
     write_csv(trial_dir / "markers.csv", track.to_frame())
+    _write_analysis(trial_dir, kin, events)
+    if options.labeled_video:
+        from humanobs.overlay import write_labeled_video
+
+        write_with(trial_dir / _LABELED, lambda tmp: write_labeled_video(spec.video, track, tmp))
+    return _result(events, n_frames=int(track.xy_px.shape[0]), fps=float(info.fps),
+                   visible=track.visible)
+
+
+def _write_analysis(trial_dir: Path, kin: Any, events: Any) -> None:
+    """Write ``kinematics.csv`` and ``events.json``."""
     write_csv(trial_dir / "kinematics.csv", kin)
     ev = events.to_json()
     if isinstance(ev, str):
         write_text(trial_dir / "events.json", ev if ev.endswith("\n") else ev + "\n")
     else:
         write_json(trial_dir / "events.json", ev)
-    if options.labeled_video:
-        from humanobs.overlay import write_labeled_video
 
-        write_with(trial_dir / _LABELED, lambda tmp: write_labeled_video(spec.video, track, tmp))
+
+def _result(events: Any, *, n_frames: int, fps: float, visible: Any) -> dict[str, Any]:
+    """The result columns of a ``trials.csv`` row."""
     t_a = events.T_a_s
     return {
         "pattern": str(events.pattern),
         "T_a_s": None if t_a is None or not math.isfinite(float(t_a)) else float(t_a),
         "initial_adjustment": bool(events.initial_adjustment),
-        "n_frames": int(track.xy_px.shape[0]),
-        "fps": float(info.fps),
-        "visible_fraction": float(track.visible.mean()) if track.visible.size else 0.0,
+        "n_frames": int(n_frames),
+        "fps": float(fps),
+        "visible_fraction": float(visible.mean()) if visible.size else 0.0,
     }
 
 
+def _run_imported(spec: TrialSpec, trial_dir: Path, options: AnalyzeOptions,
+                  marker_set: MarkerSet) -> dict[str, Any]:
+    """Analyse a ``markers`` row: read the file, then kinematics and events as for a video.
+
+    2-D files (pixels) are scaled with ``mm_per_px``; image y is flipped about the video's
+    bottom row when the row has a ``video``, else about row 0 (``y_mm = -y_px * mm_per_px``: only
+    the origin differs, never an angle). 3-D files are already table-frame mm.
+    """
+    from humanobs.events import analyze_events
+    from humanobs.formats import MarkerFileError, read_markers
+    from humanobs.markers import MarkerTrack
+    from humanobs.video import probe_video
+
+    assert spec.markers is not None
+    ext = spec.markers.suffix.lower()
+    is_3d = ext in (".c3d", ".trc", ".tsv")
+    try:
+        imported = read_markers(
+            spec.markers,
+            individual=spec.individual or None,
+            min_likelihood=marker_set.min_likelihood,
+            aliases=marker_set.file_names,
+            fps=None if is_3d else spec.fps,
+            projection=marker_set.projection() if is_3d else None,
+        )
+    except MarkerFileError as exc:
+        why = _prefix(spec.markers, str(exc))
+        if "not in the file" in why:
+            where = "built-in marker set" if spec.marker_set is None else str(spec.marker_set)
+            why += f" (map the marker-set names to the file's names in [aliases] of the {where})"
+        raise MarkerFileError(f"reading markers: {why}") from None
+    if imported.xy.shape[0] == 0:
+        raise MarkerFileError(f"{spec.markers}: the marker file has no samples")
+    info = None
+    if spec.video is not None:
+        if not spec.video.is_file():
+            raise VideoError(f"{spec.video}: video file does not exist")
+        try:
+            info = probe_video(spec.video, verify_last=False)
+        except VideoError as exc:
+            raise VideoError(_prefix(spec.video, str(exc))) from None
+    track: Any
+    if imported.units == "mm":
+        track = TableTrack(names=imported.names, xy_mm=imported.xy, visible=imported.visible,
+                           fps=imported.fps)
+        scale = None
+    else:
+        track = MarkerTrack(
+            names=imported.names, xy_px=imported.xy, visible=imported.visible,
+            fps=imported.fps,
+            width_px=1 if info is None else info.width_px,
+            height_px=1 if info is None else info.height_px,
+        )
+        scale = spec.mm_per_px
+    try:
+        kin = compute_kinematics(track, marker_set, mm_per_px=scale, options=options.kinematics)
+    except HumanobsError as exc:
+        raise type(exc)(f"{spec.markers}: kinematics: {exc}") from None
+    try:
+        events = analyze_events(kin, object_shape=spec.object_shape,
+                                object_circumference_mm=spec.object_circumference_mm,
+                                marker_set=marker_set)
+    except HumanobsError as exc:
+        raise type(exc)(f"{spec.markers}: events: {exc}") from None
+    write_csv(trial_dir / "markers.csv", imported.to_frame())
+    _write_analysis(trial_dir, kin, events)
+    if options.labeled_video:
+        if info is None or imported.units == "mm":
+            _log.warning("%s: no labeled video: it needs a 'video' and a 2-D (pixel) marker "
+                         "file", spec.where)
+        else:
+            from humanobs.overlay import write_labeled_video
+
+            write_with(trial_dir / _LABELED,
+                       lambda tmp: write_labeled_video(spec.video, track, tmp))
+    return _result(events, n_frames=imported.xy.shape[0], fps=imported.fps,
+                   visible=imported.visible)
+
+
+def _labeled_possible(spec: TrialSpec) -> bool:
+    """Whether ``--labeled-video`` can draw this trial (a video, and pixel markers)."""
+    if spec.markers is None:
+        return True
+    return spec.video is not None and spec.markers.suffix.lower() not in (".c3d", ".trc", ".tsv")
+
+
 def _output_hashes(trial_dir: Path, labeled: bool) -> dict[str, str]:
-    names = (*_OUTPUTS, _LABELED) if labeled else _OUTPUTS
+    names = (*_OUTPUTS, _LABELED) if labeled and (trial_dir / _LABELED).is_file() else _OUTPUTS
     return {n: sha256_file(trial_dir / n) for n in names}
 
 
@@ -342,7 +456,7 @@ def resume_row(spec: TrialSpec, out_dir: str | Path, options: AnalyzeOptions, /
         if stored["inputs"] != _input_record(spec, options):
             return None
         outputs = stored["outputs"]
-        if options.labeled_video and _LABELED not in outputs:
+        if options.labeled_video and _LABELED not in outputs and _labeled_possible(spec):
             return None
         if any(sha256_file(trial_dir / n) != h for n, h in outputs.items()):
             return None

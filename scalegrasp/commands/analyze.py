@@ -159,7 +159,7 @@ def analyze_manifest(manifest: Path, out_dir: Path, options: AnalyzeOptions, *, 
         result = by_id[id(entry)]
         if isinstance(result, TaskError):
             rows.append(failed_row(entry, f"{entry.where}: internal error while analysing "
-                                          f"{entry.video}: {result}"))
+                                          f"{entry.markers or entry.video}: {result}"))
             continue
         row, resumed = result
         n_resumed += resumed

@@ -62,6 +62,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     exp.add_argument("--out", required=True, help="output .xml file")
 
 
+def _provenance_comment() -> str:
+    """An XML comment naming the versions that wrote the scene (the scene is a result too)."""
+    from scalegrasp_common.provenance import versions
+
+    text = ", ".join(f"{k} {v}" for k, v in versions().items() if v is not None)
+    return f"<!-- written by scalegrasp model export: {text} -->"
+
+
 def run(args: argparse.Namespace) -> int:
     from robot.model import ModelOptions, build_mjcf
     from scalegrasp_common.io import write_text
@@ -69,7 +77,8 @@ def run(args: argparse.Namespace) -> int:
 
     column = make_column(args)
     hand = hand_from_arg(args.hand)
-    write_text(args.out, build_mjcf(hand, column, ModelOptions(timestep_s=args.timestep_s)))
+    mjcf = build_mjcf(hand, column, ModelOptions(timestep_s=args.timestep_s))
+    write_text(args.out, f"{_provenance_comment()}\n{mjcf}")
     print(f"model export: {object_text(args)}, hand {hand.name} (D_tip {hand.d_tip_mm:g} mm) "
           f"-> {args.out} (view: {VIEWER_COMMAND.format(path=args.out)})")
     return 0

@@ -138,3 +138,57 @@ def test_trialspec_validates_directly():
     extra["b"] = "2"
     assert dict(spec.extra) == {"a": "1"}  # a private copy
     assert pickle.loads(pickle.dumps(spec)) == spec  # specs go to worker processes
+
+
+MARKERS_HEADER = ("trial_id,video,markers,fps,individual,mm_per_px,hand_span_mm,object_shape,"
+                  "object_circumference_mm,surface")
+
+
+def test_markers_rows_resolve_paths_fps_and_individual(tmp_path):
+    p = write(tmp_path, MARKERS_HEADER + "\n"
+              + "d,,dlc/t.csv,30,mouse2,0.5,180,circle,60,paper\n"
+              + "m,v.avi,mocap/t.c3d,,,,180,circle,60,paper\n"
+              + "s,,t.SLP,,,0.25,180,circle,60,paper\n")
+    d, m, s = read_manifest(p)
+    assert d.markers == tmp_path / "dlc" / "t.csv" and d.video is None
+    assert d.fps == 30.0 and d.individual == "mouse2" and d.mm_per_px == 0.5
+    assert m.markers == tmp_path / "mocap" / "t.c3d" and m.video == tmp_path / "v.avi"
+    assert m.mm_per_px is None and m.fps is None  # 3-D files are mm and store their rate
+    assert s.fps is None and s.individual == ""
+    values = d.manifest_values()
+    assert values["markers"] == str(d.markers) and values["video"] == ""
+    assert values["individual"] == "mouse2" and "fps" not in values
+    assert m.manifest_values()["mm_per_px"] == ""
+
+
+def test_manifest_with_markers_column_only(tmp_path):
+    header = MARKERS_HEADER.replace("video,", "")
+    (spec,) = read_manifest(write(tmp_path, header + "\nd,t.h5,25,,0.5,180,circle,60,paper\n"))
+    assert isinstance(spec, TrialSpec) and spec.video is None and spec.fps == 25.0
+
+
+@pytest.mark.parametrize(
+    ("row", "column", "fragments"),
+    [
+        ("x,,,,,0.5,180,circle,60,paper", "video", ["neither"]),
+        ("x,,t.json,,,0.5,180,circle,60,paper", "markers", ["t.json", "unknown", ".trc"]),
+        ("x,,t.csv,,,0.5,180,circle,60,paper", "fps", ["t.csv", "stores no frame rate"]),
+        ("x,,t.h5,,,0.5,180,circle,60,paper", "fps", ["t.h5"]),
+        ("x,,t.csv,0,,0.5,180,circle,60,paper", "fps", ["> 0"]),
+        ("x,,t.slp,,,,180,circle,60,paper", "mm_per_px", ["2-D marker file", "t.slp"]),
+        ("x,v.avi,,,,,180,circle,60,paper", "mm_per_px", ["empty value"]),
+    ],
+)
+def test_bad_markers_row_names_file_row_and_column(tmp_path, row, column, fragments):
+    p = write(tmp_path, MARKERS_HEADER + "\n" + row + "\n")
+    (err,) = read_manifest(p)
+    assert isinstance(err, TrialRowError), err
+    assert str(p) in err.message and "row 1" in err.message and f"'{column}'" in err.message
+    for fragment in fragments:
+        assert fragment in err.message
+
+
+def test_header_needs_video_or_markers(tmp_path):
+    header = MARKERS_HEADER.replace("video,markers,", "")
+    with pytest.raises(ManifestError, match=r"missing required column.*video \(or markers\)"):
+        read_manifest(write(tmp_path, header + "\n"))

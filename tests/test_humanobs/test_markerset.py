@@ -41,3 +41,61 @@ def test_chain_validation():
         Chain("x", 1, ("a", "b", "c"), (), "t")
     with pytest.raises(MarkerSetError, match="also a chain marker"):
         MarkerSet(chains=(Chain("x", 1, ("a", "b", "c"), ("j",), "t"),), object_center="a")
+
+
+def _with(tmp_path: Path, extra: str) -> Path:
+    text = (Path(__file__).parents[2] / "data" / "marker_sets" / "default.toml").read_text(
+        encoding="utf-8")
+    p = tmp_path / "set.toml"
+    p.write_text(text + "\n" + extra, encoding="utf-8")
+    return p
+
+
+def test_import_defaults_keep_the_builtin_set():
+    ms = DEFAULT_MARKER_SET
+    assert ms.aliases == () and ms.x_axis is None and ms.y_axis is None
+    assert ms.up_axis == "z" and ms.min_likelihood == 0.6
+    assert ms.file_names == {n: n for n in ms.names}
+    proj = ms.projection()
+    assert proj.fit and proj.up_axis == "z"
+    assert set(proj.fit_markers) == {m for c in ms.chains for m in c.markers}
+
+
+def test_aliases_projection_and_min_likelihood_are_read(tmp_path):
+    ms = load_marker_set(_with(tmp_path, '[aliases]\nindex_tip = "Finger1"\nwrist = "Hand"\n\n'
+                                          '[import]\nmin_likelihood = 0.9\n\n'
+                                          '[projection]\nx_axis = [1, 0, 0]\ny_axis = [0, 0, 2]\n'))
+    assert dict(ms.aliases) == {"index_tip": "Finger1", "wrist": "Hand"}
+    assert ms.file_names["index_tip"] == "Finger1" and ms.file_names["thumb_tip"] == "thumb_tip"
+    assert ms.min_likelihood == 0.9
+    proj = ms.projection()
+    assert not proj.fit and proj.x_axis == (1.0, 0.0, 0.0) and proj.y_axis == (0.0, 0.0, 2.0)
+    fit = load_marker_set(_with(tmp_path, '[projection]\nplane = "fit"\nup_axis = "y"\n'))
+    assert fit.projection().fit and fit.up_axis == "y"
+
+
+@pytest.mark.parametrize(
+    ("extra", "fragments"),
+    [
+        ('[aliases]\npinky = "P"\n', ["aliases", "pinky", "not a marker"]),
+        ('[aliases]\nwrist = 3\n', ["aliases", "wrist", "non-empty string"]),
+        ('[aliases]\nwrist = "A"\nindex_tip = "A"\n', ["same file name", "A"]),
+        ('[import]\nmin_likelihood = 1.5\n', ["min_likelihood", "[0, 1]"]),
+        ('[import]\nlikelihood = 0.5\n', ["[import]", "unknown key", "likelihood"]),
+        ('[projection]\nplane = "table"\n', ["plane", "fit"]),
+        ('[projection]\nup_axis = "w"\n', ["up_axis", "'w'"]),
+        ('[projection]\nx_axis = [1, 0, 0]\n', ["both x_axis and y_axis"]),
+        ('[projection]\nx_axis = [1, 0]\ny_axis = [0, 0, 1]\n', ["x_axis", "3 numbers"]),
+        ('[projection]\nx_axis = [1, 0, 0]\ny_axis = [1, 0, 1]\n', ["perpendicular"]),
+        ('[projection]\nplane = "fit"\nx_axis = [1, 0, 0]\ny_axis = [0, 0, 1]\n', ["not both"]),
+        ('[projection]\nnormal = [0, 1, 0]\n', ["unknown key", "normal"]),
+    ],
+)
+def test_bad_import_tables_name_the_file_and_key(tmp_path, extra, fragments):
+    p = _with(tmp_path, extra)
+    with pytest.raises(MarkerSetError) as info:
+        load_marker_set(p)
+    msg = str(info.value)
+    assert str(p) in msg
+    for fragment in fragments:
+        assert fragment in msg, msg

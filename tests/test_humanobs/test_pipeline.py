@@ -9,8 +9,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from test_import_pipeline import write_trc
 
 from humanobs.manifest import TrialSpec, read_manifest
+from humanobs.markerset import DEFAULT_MARKER_SET
 from humanobs.patterns import PATTERNS
 from humanobs.pipeline import (
     ANALYSIS_VERSION_KEYS,
@@ -155,3 +157,52 @@ def test_failed_reanalysis_removes_stale_outputs(tiny_synth, tmp_path):
     assert row["status"] == "error" and "not a number" in row["error"]
     assert not (out / spec.trial_id).exists()
     assert resume_row(spec, out, AnalyzeOptions()) is None
+
+
+def _truth_trc_spec(tiny_synth: Path, tmp_path: Path) -> TrialSpec:
+    """A TrialSpec analysing the first trial's truth as a TRC file (table plane = lab x-z)."""
+    manifest = pd.read_csv(tiny_synth, dtype=str, keep_default_na=False)
+    row = manifest.iloc[0]
+    kin = pd.read_csv(tiny_synth.parent / "truth" / row.trial_id / "kinematics.csv")
+    names = DEFAULT_MARKER_SET.names
+    xyz = np.stack([kin[[f"{n}_x_mm" for n in names]].to_numpy(),
+                    np.full((len(kin), len(names)), 40.0),
+                    kin[[f"{n}_y_mm" for n in names]].to_numpy()], axis=-1)
+    trc = tmp_path / "t.trc"
+    write_trc(trc, xyz, np.ones(xyz.shape[:2], dtype=bool), names, 30.0)
+    return TrialSpec(trial_id="imp", video=None, markers=trc, mm_per_px=None,
+                     hand_span_mm=float(row.hand_span_mm), object_shape=row.object_shape,
+                     object_circumference_mm=float(row.object_circumference_mm),
+                     surface=row.surface)
+
+
+def test_markers_trial_records_the_marker_file_and_resumes(tiny_synth, tmp_path):
+    spec = _truth_trc_spec(tiny_synth, tmp_path)
+    options = AnalyzeOptions(labeled_video=True)  # no video: no labeled.avi, not an error
+    row = analyze_trial(spec, tmp_path / "out", options)
+    assert row["status"] == "ok", row["error"]
+    assert row["fps"] == 30.0 and row["markers"] == str(spec.markers) and row["mm_per_px"] == ""
+    d = tmp_path / "out" / "imp"
+    assert not (d / "labeled.avi").exists()
+    inputs = json.loads((d / "inputs.json").read_text())
+    assert inputs["inputs"]["markers_sha256"] == _sha(spec.markers)
+    assert inputs["inputs"]["video_sha256"] is None
+    assert set(inputs["outputs"]) == {"markers.csv", "kinematics.csv", "events.json"}
+    assert resume_row(spec, tmp_path / "out", options) == row
+    spec.markers.write_text(spec.markers.read_text().replace("\t30\t", "\t25\t", 1))
+    assert resume_row(spec, tmp_path / "out", options) is None  # the marker file changed
+
+
+def test_markers_trial_with_missing_file_is_an_error_row(tiny_synth, tmp_path):
+    spec = _truth_trc_spec(tiny_synth, tmp_path)
+    spec.markers.unlink()
+    row = analyze_trial(spec, tmp_path / "out", AnalyzeOptions())
+    assert row["status"] == "error" and str(spec.markers) in row["error"]
+    assert "no such marker file" in row["error"]
+    assert not (tmp_path / "out" / "imp").exists()
+
+
+def _sha(path: Path) -> str:
+    import hashlib
+
+    return hashlib.sha256(path.read_bytes()).hexdigest()

@@ -35,6 +35,9 @@ def test_model_export_writes_a_loadable_scene(tmp_path, capsys):
     assert m.nu == 20 and m.npair == 27
     bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "object")
     assert m.body_mass[bid] == pytest.approx(0.05)
+    first = out.read_text().splitlines()[0]
+    assert first.startswith("<!-- written by scalegrasp model export: ")
+    assert f"mujoco {mujoco.__version__}" in first
     assert capsys.readouterr().out == (
         f"model export: hexagon H 24 mm, mu 0.4, 0.05 kg, hand thesis (D_tip 10 mm) -> {out} "
         f"(view: python -m mujoco.viewer --mjcf {out})\n")
