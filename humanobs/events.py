@@ -88,25 +88,34 @@ class EventsResult:
     """Events and pattern of one trial.
 
     Attributes:
-        pattern: One of :data:`humanobs.patterns.PATTERNS`.
+        pattern: One of :data:`humanobs.patterns.PATTERNS`, or None when there are no events to
+            analyse (a hand-only marker set; ``reason`` says why).
         T_a_s: DAM onset of the sudden rise [s] for ``dam`` trials, else None.
-        initial_adjustment: The object was rotated about an edge before lift-off.
+        initial_adjustment: The object was rotated about an edge before lift-off (None with
+            ``pattern``).
         features: Everything the decisions used (floats [units in the names], bools or None).
+        reason: Why ``pattern`` is None, else None.
     """
 
-    pattern: str
+    pattern: str | None
     T_a_s: float | None
-    initial_adjustment: bool
+    initial_adjustment: bool | None
     features: dict[str, float | bool | None] = field(default_factory=dict)
+    reason: str | None = None
 
     def to_json(self) -> dict[str, Any]:
-        """``{"pattern", "T_a_s", "initial_adjustment", "features"}``, NaN/inf replaced by None."""
-        return {
+        """``{"pattern", "T_a_s", "initial_adjustment", "features"}`` (plus ``"reason"`` when
+        there is one), NaN/inf replaced by None."""
+        out: dict[str, Any] = {
             "pattern": self.pattern,
             "T_a_s": _clean(self.T_a_s),
-            "initial_adjustment": bool(self.initial_adjustment),
+            "initial_adjustment": (None if self.initial_adjustment is None
+                                   else bool(self.initial_adjustment)),
             "features": {k: _clean(v) for k, v in self.features.items()},
         }
+        if self.reason is not None:
+            out["reason"] = self.reason
+        return out
 
 
 def _clean(v: Any) -> Any:
@@ -394,9 +403,18 @@ def analyze_events(
 ) -> EventsResult:
     """Features, grasp pattern, T_a (``dam`` trials only) and initial adjustment of one trial.
 
+    A hand-only marker set (no object markers) has no events: pattern, T_a_s and
+    initial_adjustment are None and ``reason`` says so.
+
     Raises:
         HumanobsError: Missing columns, too few frames, object markers mostly unknown, bad object.
     """
+    if not marker_set.has_object:
+        return EventsResult(
+            pattern=None, T_a_s=None, initial_adjustment=None,
+            reason="hand-only marker set (no [object] table, no object markers): no object "
+                   "motion to detect events or classify a grasp pattern from",
+        )
     f = trial_features(
         kin, object_shape=object_shape, object_circumference_mm=object_circumference_mm,
         marker_set=marker_set,

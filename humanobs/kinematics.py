@@ -202,6 +202,9 @@ def joint_angles(
             raw[col] = chain.sign * _signed_angle(pts[j] - pts[j - 1], pts[j + 1] - pts[j])
         raw[chain.tip_angle] = chain.sign * _angle_of(pts[-1] - pts[-2])
     out = {col: unwrap_deg(raw[col]) for col in marker_set.angle_columns}
+    if marker_set.object_center is None or marker_set.object_rim is None:  # hand-only set
+        out["theta_B_deg"] = np.full(xy.shape[0], np.nan)
+        return out
     rim = pos(marker_set.object_rim) - pos(marker_set.object_center)
     out["theta_B_deg"] = unwrap_deg(_angle_of(rim))
     return out
@@ -321,7 +324,8 @@ def compute_kinematics(
 
     Returns:
         DataFrame with columns ``frame, time_s``, ``marker_set.angle_columns``,
-        ``pB_x_mm, pB_y_mm, theta_B_deg`` (for the default set exactly :data:`CONTRACT_COLUMNS`),
+        ``pB_x_mm, pB_y_mm, theta_B_deg`` (for the default set exactly :data:`CONTRACT_COLUMNS`;
+        NaN for a hand-only marker set),
         then ``interpolated`` (0/1: a value in the row comes from gap interpolation),
         ``n_interpolated`` (number of interpolated markers in the row) and ``<marker>_x_mm``,
         ``<marker>_y_mm`` for every marker (marker-set markers first, then any others of the track).
@@ -357,13 +361,17 @@ def compute_kinematics(
             )
     n_set = len(marker_set.names)
     angles = joint_angles(xy[:, :n_set, :], marker_set)
-    centre = order.index(marker_set.object_center)
     frame = np.arange(n_frames)
     cols: dict[str, np.ndarray] = {"frame": frame, "time_s": frame / float(track.fps)}
     for col in marker_set.angle_columns:
         cols[col] = angles[col]
-    cols["pB_x_mm"] = xy[:, centre, 0]
-    cols["pB_y_mm"] = xy[:, centre, 1]
+    if marker_set.object_center is None:  # hand-only set: the object pose columns are empty
+        cols["pB_x_mm"] = np.full(n_frames, np.nan)
+        cols["pB_y_mm"] = np.full(n_frames, np.nan)
+    else:
+        centre = order.index(marker_set.object_center)
+        cols["pB_x_mm"] = xy[:, centre, 0]
+        cols["pB_y_mm"] = xy[:, centre, 1]
     cols["theta_B_deg"] = angles["theta_B_deg"]
     n_interp = interp.sum(axis=1)
     cols["interpolated"] = (n_interp > 0).astype(np.int64)

@@ -28,6 +28,10 @@ A marker-set file is TOML::
     joint_angles = ["theta_i1", "theta_i2", "theta_i3"]
     tip_angle = "theta_ia"
 
+A file without an ``[object]`` table is a *hand-only* set (no object markers): the hand's
+kinematics are computed as usual, the object pose columns are empty, and events and pattern are
+null with the reason in ``events.json``.
+
 Marker files of other tools (manifest column ``markers``, :func:`humanobs.formats.read_markers`)
 use three more optional tables::
 
@@ -104,8 +108,10 @@ class MarkerSet:
 
     Attributes:
         chains: The finger chains (they may share their root marker, e.g. the wrist).
-        object_center: Name of the marker at the centre of the object's end face.
-        object_rim: Name of the marker near the edge of the end face (gives theta_B).
+        object_center: Name of the marker at the centre of the object's end face, or None
+            (with ``object_rim`` None too) for a hand-only set: hand kinematics only, no object
+            pose, events or pattern (a TOML file without an ``[object]`` table).
+        object_rim: Name of the marker near the edge of the end face (gives theta_B), or None.
         aliases: ``((marker_set_name, name_in_file), ...)`` for marker files of other tools
             (a mapping is accepted and stored as pairs); markers without an alias are looked up
             under their own name.
@@ -116,8 +122,8 @@ class MarkerSet:
     """
 
     chains: tuple[Chain, ...]
-    object_center: str = "object_center"
-    object_rim: str = "object_rim"
+    object_center: str | None = "object_center"
+    object_rim: str | None = "object_rim"
     aliases: tuple[tuple[str, str], ...] = ()
     x_axis: tuple[float, float, float] | None = None
     y_axis: tuple[float, float, float] | None = None
@@ -183,10 +189,19 @@ class MarkerSet:
         names = [c.name for c in self.chains]
         if len(set(names)) != len(names):
             raise MarkerSetError(f"repeated chain name in {names}")
-        if self.object_center == self.object_rim:
+        if (self.object_center is None) != (self.object_rim is None):
+            raise MarkerSetError(
+                "object: give both center and rim markers, or neither (a hand-only set); got "
+                f"center={self.object_center!r}, rim={self.object_rim!r}"
+            )
+        for label in ("object_center", "object_rim"):
+            m = getattr(self, label)
+            if m is not None and (not isinstance(m, str) or not m):
+                raise MarkerSetError(f"object: {label} must be a non-empty name, got {m!r}")
+        if self.has_object and self.object_center == self.object_rim:
             raise MarkerSetError("object center and rim markers must differ")
         chain_markers = {m for c in self.chains for m in c.markers}
-        for m in (self.object_center, self.object_rim):
+        for m in self.object_markers:
             if m in chain_markers:
                 raise MarkerSetError(f"object marker {m!r} is also a chain marker")
         columns = [a for c in self.chains for a in (*c.joint_angles, c.tip_angle)]
@@ -194,13 +209,25 @@ class MarkerSet:
             raise MarkerSetError(f"repeated angle column name in {columns}")
 
     @property
+    def has_object(self) -> bool:
+        """Whether the set has object markers (False: a hand-only set)."""
+        return self.object_center is not None
+
+    @property
+    def object_markers(self) -> tuple[str, ...]:
+        """``(object_center, object_rim)``, or ``()`` for a hand-only set."""
+        if self.object_center is None or self.object_rim is None:
+            return ()
+        return (self.object_center, self.object_rim)
+
+    @property
     def names(self) -> tuple[str, ...]:
         """All marker names in a fixed order: chain markers (first occurrence) then object
-        markers."""
+        markers (none for a hand-only set)."""
         out: list[str] = []
         for c in self.chains:
             out.extend(m for m in c.markers if m not in out)
-        out.extend([self.object_center, self.object_rim])
+        out.extend(self.object_markers)
         return tuple(out)
 
     @property
@@ -276,7 +303,7 @@ def load_marker_set(path: str | Path, /) -> MarkerSet:
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
         raise MarkerSetError(f"{path}: cannot read marker set: {exc}") from None
     try:
-        obj = raw.get("object", {})
+        obj = _table(raw, "object") if "object" in raw else None
         chains_raw = raw["chains"]
         chains = tuple(
             Chain(
@@ -290,8 +317,8 @@ def load_marker_set(path: str | Path, /) -> MarkerSet:
         )
         return MarkerSet(
             chains=chains,
-            object_center=str(obj.get("center", "object_center")),
-            object_rim=str(obj.get("rim", "object_rim")),
+            object_center=None if obj is None else str(obj.get("center", "object_center")),
+            object_rim=None if obj is None else str(obj.get("rim", "object_rim")),
             **_import_fields(raw),
         )
     except MarkerSetError as exc:

@@ -16,17 +16,25 @@ runs the same kinematics and event analysis on them; it writes
 all atomically, and returns the trial's ``trials.csv`` row. A user error (any
 :class:`~humanobs.exceptions.HumanobsError`, or an unwritable output) never raises: the row gets
 ``status = "error"`` and a message naming the manifest row, the file and the problem.
+
+Outputs survive failure: once the markers are tracked (or read), ``markers.csv`` is written at
+once, then kinematics (``kinematics.csv``), the labeled video and the events (``events.json``)
+follow. When one of these later stages fails with a user error, the outputs written so far are
+kept and the row gets ``status = "partial"`` with ``error`` naming the stage (``kinematics``,
+``labeled video`` or ``events``); no ``inputs.json`` is written, so ``--resume`` analyses a
+partial trial again.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import itertools
 import json
 import logging
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -64,6 +72,8 @@ MANIFEST_OUTPUT_COLUMNS: tuple[str, ...] = (
 """Manifest columns always present in ``trials.csv`` (after :data:`RESULT_COLUMNS`), then extras."""
 
 _OUTPUTS = ("markers.csv", "kinematics.csv", "events.json")
+_STAGES = ("kinematics", "labeled video", "events")
+"""The stages after tracking whose failure leaves a ``partial`` trial, in the order they run."""
 _LABELED = "labeled.avi"
 _INPUTS = "inputs.json"
 
@@ -134,6 +144,71 @@ def failed_row(spec: TrialSpec, message: str, /) -> dict[str, Any]:
     """The ``trials.csv`` row of a valid manifest row whose analysis failed with ``message``."""
     return _row(spec.manifest_values(), trial_id=spec.trial_id, status="error", error=message,
                 d_h=spec.d_h)
+
+
+def partial_row(spec: TrialSpec, message: str, result: dict[str, Any], /) -> dict[str, Any]:
+    """The ``trials.csv`` row of a trial that failed after tracking (outputs kept): ``status``
+    ``"partial"``, ``error`` = ``message`` (it names the stage), the tracking results of
+    ``result`` (n_frames, fps, visible_fraction) and no pattern."""
+    return _row(spec.manifest_values(), trial_id=spec.trial_id, status="partial", error=message,
+                d_h=spec.d_h, **result)
+
+
+class _StageFailed(Exception):
+    """A stage after tracking failed: the outputs written so far are kept (``partial``).
+
+    Attributes:
+        stage: One of :data:`_STAGES`.
+        cause: The user error that stopped it.
+        result: ``n_frames``, ``fps`` and ``visible_fraction`` of the tracked markers.
+    """
+
+    def __init__(self, stage: str, cause: Exception, result: dict[str, Any]) -> None:
+        super().__init__(f"{stage}: {cause}")
+        self.stage = stage
+        self.cause = cause
+        self.result = result
+
+
+def _tracked(*, n_frames: int, fps: float, visible: Any) -> dict[str, Any]:
+    """The tracking columns of a ``trials.csv`` row."""
+    return {
+        "n_frames": int(n_frames),
+        "fps": float(fps),
+        "visible_fraction": float(visible.mean()) if visible.size else 0.0,
+    }
+
+
+def _after_tracking(trial_dir: Path, tracked: dict[str, Any], *, kinematics: Callable[[], Any],
+                    labeled: Callable[[], Any] | None, events: Callable[[Any], Any],
+                    where: str = "") -> tuple[Any, Any]:
+    """Run the stages after tracking (markers.csv already written), writing each output as soon
+    as it exists; a user error in a stage raises :class:`_StageFailed` (outputs kept).
+
+    Args:
+        trial_dir: The trial folder.
+        tracked: :func:`_tracked` of the markers (for the partial row).
+        kinematics: ``() -> DataFrame``.
+        labeled: ``() -> None`` writing the labeled video, or None (not asked for).
+        events: ``(kin) -> EventsResult``.
+        where: Prefix of the stage's error message (e.g. the marker file).
+
+    Returns:
+        (kinematics table, events result).
+    """
+    stage = "kinematics"
+    try:
+        kin = kinematics()
+        write_csv(trial_dir / "kinematics.csv", kin)
+        if labeled is not None:
+            stage = "labeled video"
+            labeled()
+        stage = "events"
+        ev = events(kin)
+    except HumanobsError as exc:
+        cause = type(exc)(_prefix(Path(where), str(exc)) if where else str(exc))
+        raise _StageFailed(stage, cause, tracked) from None
+    return kin, ev
 
 
 def _prefix(path: Path | None, message: str) -> str:
@@ -231,6 +306,12 @@ def _run(spec: TrialSpec, trial_dir: Path, options: AnalyzeOptions) -> dict[str,
                 init = read_markers_init(spec.markers_init, marker_set)
             except HumanobsError as exc:
                 raise MarkerInitError(_prefix(spec.markers_init, str(exc))) from None
+        if init is None and not marker_set.has_object:
+            raise MarkerInitError(
+                f"{spec.video}: frame 0: automatic identification needs the object markers and "
+                f"the marker set {spec.marker_set} is hand-only (no [object] table); add a "
+                "markers_init CSV (marker,x_px,y_px) to the manifest row"
+            )
         if init is None:
             try:
                 init = auto_init(first, marker_set)
@@ -252,25 +333,30 @@ def _run(spec: TrialSpec, trial_dir: Path, options: AnalyzeOptions) -> dict[str,
         raise type(exc)(_prefix(spec.video, str(exc))) from None
     finally:
         stream.close()
-    kin = compute_kinematics(track, marker_set, mm_per_px=spec.mm_per_px,
-                             options=options.kinematics)
-    events = analyze_events(kin, object_shape=spec.object_shape,
-                            object_circumference_mm=spec.object_circumference_mm,
-                            marker_set=marker_set)
-
     write_csv(trial_dir / "markers.csv", track.to_frame())
-    _write_analysis(trial_dir, kin, events)
+    labeled: Callable[[], Any] | None = None
     if options.labeled_video:
         from humanobs.overlay import write_labeled_video
 
-        write_with(trial_dir / _LABELED, lambda tmp: write_labeled_video(spec.video, track, tmp))
-    return _result(events, n_frames=int(track.xy_px.shape[0]), fps=float(info.fps),
-                   visible=track.visible)
+        labeled = functools.partial(write_with, trial_dir / _LABELED,
+                                    lambda tmp: write_labeled_video(spec.video, track, tmp))
+    tracked = _tracked(n_frames=int(track.xy_px.shape[0]), fps=float(info.fps),
+                       visible=track.visible)
+    kin, events = _after_tracking(
+        trial_dir, tracked,
+        kinematics=lambda: compute_kinematics(track, marker_set, mm_per_px=spec.mm_per_px,
+                                              options=options.kinematics),
+        labeled=labeled,
+        events=lambda k: analyze_events(k, object_shape=spec.object_shape,
+                                        object_circumference_mm=spec.object_circumference_mm,
+                                        marker_set=marker_set),
+    )
+    _write_events(trial_dir, events)
+    return {**_result(events), **tracked}
 
 
-def _write_analysis(trial_dir: Path, kin: Any, events: Any) -> None:
-    """Write ``kinematics.csv`` and ``events.json``."""
-    write_csv(trial_dir / "kinematics.csv", kin)
+def _write_events(trial_dir: Path, events: Any) -> None:
+    """Write ``events.json``."""
     ev = events.to_json()
     if isinstance(ev, str):
         write_text(trial_dir / "events.json", ev if ev.endswith("\n") else ev + "\n")
@@ -278,16 +364,14 @@ def _write_analysis(trial_dir: Path, kin: Any, events: Any) -> None:
         write_json(trial_dir / "events.json", ev)
 
 
-def _result(events: Any, *, n_frames: int, fps: float, visible: Any) -> dict[str, Any]:
-    """The result columns of a ``trials.csv`` row."""
+def _result(events: Any) -> dict[str, Any]:
+    """The event columns of a ``trials.csv`` row (pattern, T_a_s, initial_adjustment)."""
     t_a = events.T_a_s
+    ia = events.initial_adjustment
     return {
-        "pattern": str(events.pattern),
+        "pattern": "" if events.pattern is None else str(events.pattern),
         "T_a_s": None if t_a is None or not math.isfinite(float(t_a)) else float(t_a),
-        "initial_adjustment": bool(events.initial_adjustment),
-        "n_frames": int(n_frames),
-        "fps": float(fps),
-        "visible_fraction": float(visible.mean()) if visible.size else 0.0,
+        "initial_adjustment": None if ia is None else bool(ia),
     }
 
 
@@ -345,18 +429,8 @@ def _run_imported(spec: TrialSpec, trial_dir: Path, options: AnalyzeOptions,
             height_px=1 if info is None else info.height_px,
         )
         scale = spec.mm_per_px
-    try:
-        kin = compute_kinematics(track, marker_set, mm_per_px=scale, options=options.kinematics)
-    except HumanobsError as exc:
-        raise type(exc)(f"{spec.markers}: kinematics: {exc}") from None
-    try:
-        events = analyze_events(kin, object_shape=spec.object_shape,
-                                object_circumference_mm=spec.object_circumference_mm,
-                                marker_set=marker_set)
-    except HumanobsError as exc:
-        raise type(exc)(f"{spec.markers}: events: {exc}") from None
     write_csv(trial_dir / "markers.csv", imported.to_frame())
-    _write_analysis(trial_dir, kin, events)
+    labeled: Callable[[], Any] | None = None
     if options.labeled_video:
         if info is None or imported.units == "mm":
             _log.warning("%s: no labeled video: it needs a 'video' and a 2-D (pixel) marker "
@@ -364,10 +438,22 @@ def _run_imported(spec: TrialSpec, trial_dir: Path, options: AnalyzeOptions,
         else:
             from humanobs.overlay import write_labeled_video
 
-            write_with(trial_dir / _LABELED,
-                       lambda tmp: write_labeled_video(spec.video, track, tmp))
-    return _result(events, n_frames=imported.xy.shape[0], fps=imported.fps,
-                   visible=imported.visible)
+            labeled = functools.partial(write_with, trial_dir / _LABELED,
+                                        lambda tmp: write_labeled_video(spec.video, track, tmp))
+    tracked = _tracked(n_frames=imported.xy.shape[0], fps=imported.fps,
+                       visible=imported.visible)
+    kin, events = _after_tracking(
+        trial_dir, tracked,
+        kinematics=lambda: compute_kinematics(track, marker_set, mm_per_px=scale,
+                                              options=options.kinematics),
+        labeled=labeled,
+        events=lambda k: analyze_events(k, object_shape=spec.object_shape,
+                                        object_circumference_mm=spec.object_circumference_mm,
+                                        marker_set=marker_set),
+        where=str(spec.markers),
+    )
+    _write_events(trial_dir, events)
+    return {**_result(events), **tracked}
 
 
 def _labeled_possible(spec: TrialSpec) -> bool:
@@ -394,8 +480,11 @@ def analyze_trial(
 
     Returns:
         The ``trials.csv`` row: :data:`RESULT_COLUMNS` then every manifest column. On a user error
-        ``status`` is ``"error"``, ``error`` says what is wrong and where, no outputs are left in
-        the trial folder (stale outputs of an earlier run are removed first).
+        before or during tracking ``status`` is ``"error"``, ``error`` says what is wrong and
+        where, no outputs are left in the trial folder (stale outputs of an earlier run are
+        removed first). On a user error in a later stage (kinematics, labeled video, events)
+        ``status`` is ``"partial"``: the outputs written so far stay, ``error`` names the stage,
+        and no ``inputs.json`` is written (the trial is not done for ``--resume``).
     """
     trial_dir = Path(out_dir) / spec.trial_id
     try:
@@ -409,6 +498,9 @@ def analyze_trial(
             "result": result,
             "outputs": _output_hashes(trial_dir, options.labeled_video),
         })
+    except _StageFailed as exc:
+        _log.warning("%s: %s failed; outputs so far kept in %s", spec.where, exc.stage, trial_dir)
+        return partial_row(spec, f"{spec.where}: {exc.stage} failed: {exc.cause}", exc.result)
     except (HumanobsError, OSError) as exc:
         if trial_dir.is_dir():
             _clear_outputs(trial_dir)

@@ -37,6 +37,7 @@ trials, ``<trial_id>/kinematics.csv``) and returns a :class:`transfer.observed.O
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -133,6 +134,13 @@ def read_trials(results_dir: str | Path, /) -> pd.DataFrame:
         raise ScalegraspError(f"{str(path)!r} lacks the columns {missing} (required: "
                               f"{list(REQUIRED_COLUMNS)})")
     ok = t[t["status"].astype(str) == "ok"].copy()
+    # A trial of a hand-only marker set is ok but has no pattern: it observes no grasp pattern.
+    no_pattern = ok["pattern"].isna() | (ok["pattern"].astype(str).str.strip() == "")
+    if no_pattern.any():
+        warnings.warn(f"{str(path)!r}: {int(no_pattern.sum())} ok trial(s) without a pattern "
+                      "(hand-only marker sets) are not observations of a grasp pattern and are "
+                      "left out", stacklevel=2)
+        ok = ok[~no_pattern]
     if ok.empty:
         raise ScalegraspError(f"{str(path)!r} has no trial with status 'ok' ({len(t)} rows)")
     ok["d_h"] = pd.to_numeric(ok["d_h"], errors="coerce")

@@ -3,13 +3,14 @@
 Writes ``DIR/trials.csv`` (one row per manifest row, always, in manifest order) with
 ``DIR/trials.csv.provenance.json`` beside it (the versions that produced it), and
 ``DIR/<trial_id>/`` (markers.csv, kinematics.csv, events.json, inputs.json, labeled.avi) for every
-trial analysed without error.
+trial analysed without error; a ``partial`` trial (it failed after tracking) keeps the outputs
+written before the failing stage (no events.json, no inputs.json).
 
-Prints the first error messages on stderr and one summary line on stdout, e.g. ``analyze: 38 ok,
-2 error of 40 trials -> results/trials.csv``. Exit status (:meth:`AnalyzeSummary.exit_status`):
-0 when every trial was analysed, 1 when the batch ran but one or more trials ended in error (their
-rows in trials.csv say why), 2 for a usage error or a manifest that cannot be used at all
-(missing file, missing required columns).
+Prints the first error messages on stderr and one summary line on stdout, e.g. ``analyze: 37 ok,
+1 partial, 2 error of 40 trials -> results/trials.csv``. Exit status
+(:meth:`AnalyzeSummary.exit_status`): 0 when every trial is ok, 1 when the batch ran but one or
+more trials are partial or ended in error (their rows in trials.csv say why), 2 for a usage error
+or a manifest that cannot be used at all (missing file, missing required columns).
 """
 
 from __future__ import annotations
@@ -63,6 +64,7 @@ class AnalyzeSummary:
         n_ok: Rows with ``status == "ok"``.
         n_error: Rows with ``status == "error"``.
         n_resumed: Ok rows taken from an earlier run (``--resume``).
+        n_partial: Rows with ``status == "partial"`` (failed after tracking, outputs kept).
     """
 
     trials_csv: Path
@@ -70,17 +72,23 @@ class AnalyzeSummary:
     n_ok: int
     n_error: int
     n_resumed: int
+    n_partial: int = 0
+
+    @property
+    def n_not_ok(self) -> int:
+        """Rows that are not ok (partial or error)."""
+        return self.n_partial + self.n_error
 
     def line(self) -> str:
-        """One-line human summary: ``analyze: 38 ok, 2 error of 40 trials (5 resumed) ->
-        results/trials.csv``."""
+        """One-line human summary: ``analyze: 37 ok, 1 partial, 2 error of 40 trials
+        (5 resumed) -> results/trials.csv``."""
         resumed = f" ({self.n_resumed} resumed)" if self.n_resumed else ""
-        return (f"analyze: {self.n_ok} ok, {self.n_error} error of {len(self.rows)} trials"
-                f"{resumed} -> {self.trials_csv}")
+        return (f"analyze: {self.n_ok} ok, {self.n_partial} partial, {self.n_error} error of "
+                f"{len(self.rows)} trials{resumed} -> {self.trials_csv}")
 
     def exit_status(self) -> int:
-        """0 when every trial was analysed, 1 when one or more ended in error."""
-        return 1 if self.n_error else 0
+        """0 when every trial is ok, 1 when one or more are partial or ended in error."""
+        return 1 if self.n_not_ok else 0
 
 
 def _analyze_task(spec: TrialSpec, *, out_dir: Path, options: AnalyzeOptions,
@@ -170,7 +178,9 @@ def analyze_manifest(manifest: Path, out_dir: Path, options: AnalyzeOptions, *, 
     write_csv(trials_csv, table)
     write_sidecar(trials_csv, command="scalegrasp analyze")
     n_ok = sum(r["status"] == "ok" for r in rows)
-    return AnalyzeSummary(trials_csv, tuple(rows), n_ok, len(rows) - n_ok, n_resumed)
+    n_partial = sum(r["status"] == "partial" for r in rows)
+    return AnalyzeSummary(trials_csv, tuple(rows), n_ok, len(rows) - n_ok - n_partial, n_resumed,
+                          n_partial)
 
 
 def options_from_args(args: argparse.Namespace) -> AnalyzeOptions:
@@ -187,12 +197,14 @@ def options_from_args(args: argparse.Namespace) -> AnalyzeOptions:
 
 
 def report_errors(rows: tuple[dict[str, Any], ...], *, limit: int = 5) -> None:
-    """Print the first ``limit`` error messages to stderr."""
+    """Print the first ``limit`` error messages (of error and partial rows) to stderr."""
     errors = [r for r in rows if r["status"] != "ok"]
     for r in errors[:limit]:
-        print(f"  error: {r['error']}", file=sys.stderr)
+        kind = "error" if r["status"] == "error" else f"{r['status']} (outputs kept)"
+        print(f"  {kind}: {r['error']}", file=sys.stderr)
     if len(errors) > limit:
-        print(f"  ... and {len(errors) - limit} more error rows (see trials.csv)", file=sys.stderr)
+        print(f"  ... and {len(errors) - limit} more error/partial rows (see trials.csv)",
+              file=sys.stderr)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -200,8 +212,9 @@ def run(args: argparse.Namespace) -> int:
                                workers=args.workers, resume=args.resume,
                                scheduler=args.scheduler)
     report_errors(summary.rows)
-    if summary.n_error:
-        print(f"analyze: {summary.n_error} of {len(summary.rows)} trials ended in error "
-              f"(exit status 1; their rows in {summary.trials_csv} say why)", file=sys.stderr)
+    if summary.n_not_ok:
+        print(f"analyze: {summary.n_not_ok} of {len(summary.rows)} trials ended in error or "
+              f"partial (exit status 1; their rows in {summary.trials_csv} say why)",
+              file=sys.stderr)
     print(summary.line())
     return summary.exit_status()

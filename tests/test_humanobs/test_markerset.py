@@ -99,3 +99,47 @@ def test_bad_import_tables_name_the_file_and_key(tmp_path, extra, fragments):
     assert str(p) in msg
     for fragment in fragments:
         assert fragment in msg, msg
+
+
+def _hand_only_toml() -> str:
+    """The shipped default marker set file without its [object] table."""
+    lines = (DATA / "default.toml").read_text(encoding="utf-8").splitlines()
+    out, skip = [], False
+    for line in lines:
+        if line.startswith("["):
+            skip = line.strip() == "[object]"
+        if not skip:
+            out.append(line)
+    return "\n".join(out) + "\n"
+
+
+def test_a_file_without_an_object_table_is_a_hand_only_set(tmp_path):
+    path = tmp_path / "hand.toml"
+    path.write_text(_hand_only_toml(), encoding="utf-8")
+    ms = load_marker_set(path)
+    assert not ms.has_object and ms.object_markers == ()
+    assert ms.object_center is None and ms.object_rim is None
+    assert ms.chains == DEFAULT_MARKER_SET.chains
+    assert ms.angle_columns == DEFAULT_MARKER_SET.angle_columns
+    assert ms.names == tuple(n for n in DEFAULT_MARKER_SET.names if not n.startswith("object"))
+    assert DEFAULT_MARKER_SET.has_object
+    assert DEFAULT_MARKER_SET.object_markers == ("object_center", "object_rim")
+
+
+def test_object_needs_both_markers_or_neither():
+    chains = DEFAULT_MARKER_SET.chains
+    with pytest.raises(MarkerSetError, match="both center and rim"):
+        MarkerSet(chains=chains, object_center="c", object_rim=None)
+    with pytest.raises(MarkerSetError, match="non-empty"):
+        MarkerSet(chains=chains, object_center="", object_rim="r")
+    assert MarkerSet(chains=chains, object_center=None, object_rim=None).names == (
+        "wrist", "index_mcp", "index_pip", "index_dip", "index_tip", "thumb_mp", "thumb_ip",
+        "thumb_tip")
+
+
+def test_object_table_must_be_a_table(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text('object = "cube"\n' + _hand_only_toml(), encoding="utf-8")
+    with pytest.raises(MarkerSetError, match=r"\[object\] must be a table") as exc:
+        load_marker_set(path)
+    assert str(path) in str(exc.value)

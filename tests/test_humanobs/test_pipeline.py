@@ -206,3 +206,57 @@ def _sha(path: Path) -> str:
     import hashlib
 
     return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+HAND_ONLY_TOML = """\
+[chains.index]
+sign = 1
+markers = ["wrist", "index_mcp", "index_pip", "index_dip", "index_tip"]
+joint_angles = ["theta_i1", "theta_i2", "theta_i3"]
+tip_angle = "theta_ia"
+
+[chains.thumb]
+sign = -1
+markers = ["wrist", "thumb_mp", "thumb_ip", "thumb_tip"]
+joint_angles = ["theta_t1", "theta_t2"]
+tip_angle = "theta_ta"
+"""
+"""The default marker set without its [object] table."""
+
+
+def test_hand_only_marker_set_gives_hand_kinematics_and_null_events(tiny_synth, tiny_analysis,
+                                                                    tmp_path):
+    spec = _first_spec(tiny_synth)
+    ms = tmp_path / "hand.toml"
+    ms.write_text(HAND_ONLY_TOML, encoding="utf-8")
+    init = pd.read_csv(spec.markers_init)
+    hand_init = tmp_path / "hand_init.csv"
+    init[~init.marker.isin(["object_center", "object_rim"])].to_csv(hand_init, index=False)
+    hand = TrialSpec(**{**_fields(spec), "marker_set": ms, "markers_init": hand_init})
+    row = analyze_trial(hand, tmp_path / "out", AnalyzeOptions())
+    assert row["status"] == "ok", row["error"]
+    assert row["pattern"] == "" and row["T_a_s"] is None and row["initial_adjustment"] is None
+    trial = tmp_path / "out" / spec.trial_id
+    events = json.loads((trial / "events.json").read_text())
+    assert events["pattern"] is None and events["T_a_s"] is None
+    assert "no object" in events["reason"] or "hand-only" in events["reason"]
+    kin = pd.read_csv(trial / "kinematics.csv")
+    ref = pd.read_csv(tiny_analysis / spec.trial_id / "kinematics.csv")
+    # the hand's angles are those of the full set (the same hand markers, tracked the same way)
+    for col in DEFAULT_MARKER_SET.angle_columns:
+        np.testing.assert_allclose(kin[col], ref[col], atol=1e-6, err_msg=col)
+    assert kin[["pB_x_mm", "pB_y_mm", "theta_B_deg"]].isna().all().all()
+    markers = pd.read_csv(trial / "markers.csv")
+    assert set(markers.marker) == {m for m in DEFAULT_MARKER_SET.names if "object" not in m}
+    # --resume takes the stored hand-only row
+    assert resume_row(hand, tmp_path / "out", AnalyzeOptions()) == row
+
+
+def test_hand_only_marker_set_without_markers_init_is_an_error_naming_the_set(tiny_synth,
+                                                                              tmp_path):
+    spec = _first_spec(tiny_synth)
+    ms = tmp_path / "hand.toml"
+    ms.write_text(HAND_ONLY_TOML, encoding="utf-8")
+    hand = TrialSpec(**{**_fields(spec), "marker_set": ms, "markers_init": None})
+    row = analyze_trial(hand, tmp_path / "out", AnalyzeOptions())
+    assert row["status"] == "error" and str(ms) in row["error"] and "markers_init" in row["error"]

@@ -172,9 +172,11 @@ def test_every_bad_trial_kind_is_an_error_row_and_the_rest_completes(tiny_synth,
             assert (out / row.trial_id / "kinematics.csv").is_file()
     n_bad, n = len(expected), len(trials)
     table = out / "trials.csv"
-    assert captured.out == f"analyze: {n - n_bad} ok, {n_bad} error of {n} trials -> {table}\n"
+    assert captured.out == (f"analyze: {n - n_bad} ok, 0 partial, {n_bad} error of {n} trials "
+                            f"-> {table}\n")
     assert "error:" in captured.err
-    assert f"analyze: {n_bad} of {n} trials ended in error (exit status 1" in captured.err
+    assert (f"analyze: {n_bad} of {n} trials ended in error or partial (exit status 1"
+            in captured.err)
 
 
 def test_exit_status_1_when_every_trial_fails(tiny_synth, tmp_path, capsys):
@@ -186,7 +188,8 @@ def test_exit_status_1_when_every_trial_fails(tiny_synth, tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["analyze", str(manifest), "--out", str(out)]) == 1
     captured = capsys.readouterr()
-    assert captured.out == f"analyze: 0 ok, 2 error of 2 trials -> {out / 'trials.csv'}\n"
+    table = out / "trials.csv"
+    assert captured.out == f"analyze: 0 ok, 0 partial, 2 error of 2 trials -> {table}\n"
     assert "does not exist" in captured.err
     trials = pd.read_csv(out / "trials.csv")
     assert list(trials.status) == ["error", "error"]
@@ -201,7 +204,7 @@ def test_exit_status_0_only_when_every_trial_is_ok(tiny_synth, tiny_analysis, tm
     assert main(["analyze", str(manifest), "--out", str(tmp_path / "o")]) == 0
     captured = capsys.readouterr()
     table = tmp_path / "o" / "trials.csv"
-    assert captured.out == f"analyze: 1 ok, 0 error of 1 trials -> {table}\n"
+    assert captured.out == f"analyze: 1 ok, 0 partial, 0 error of 1 trials -> {table}\n"
     assert "error" not in captured.err
 
 

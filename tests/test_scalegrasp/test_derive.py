@@ -236,3 +236,17 @@ def test_derive_on_the_tiny_analysis(tiny_analysis):
         assert 25.0 < v["amplitude_deg"] < 55.0  # the synthetic DAM rotates the tips 32-48 deg
         assert 0.0 < v["T_a_fraction"] < 1.0
     assert ObservedStrategy.from_json(s.to_json()) == s
+
+
+def test_ok_trials_without_a_pattern_are_not_observations(tmp_path):
+    """Hand-only trials are ok with an empty pattern: they must not count as a pattern 'nan'."""
+    from scalegrasp.derive import read_trials
+
+    (tmp_path / "trials.csv").write_text(
+        "trial_id,status,error,pattern,d_h,T_a_s,initial_adjustment,object_shape,surface\n"
+        "a,ok,,dam,0.3,1.2,False,circle,paper\n"
+        "b,ok,,,0.5,,,circle,paper\n", encoding="utf-8")
+    with pytest.warns(UserWarning, match="1 ok trial"):
+        trials = read_trials(tmp_path)
+    assert list(trials["trial_id"]) == ["a"]
+    assert list(trials["pattern"]) == ["dam"]
